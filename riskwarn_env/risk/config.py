@@ -1,0 +1,159 @@
+"""The Risk Maps planner's configuration: one frozen, validated dataclass.
+
+Defaults follow ``notes/risk-model.md`` §11 (all project choices [C] unless marked paper).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from collections.abc import Mapping
+from typing import Any
+
+import numpy as np
+
+from riskwarn_env.validation import (
+    ConfigError,
+    check_choice,
+    check_finite_sequence,
+    check_range,
+    config_from_mapping,
+)
+
+__all__ = ["OTHER_PREDICTIONS", "RiskMapsConfig", "check_risk_factors"]
+
+OTHER_PREDICTIONS = ("constant_velocity", "constant_acceleration")
+"""How other vehicles are predicted: keep the current speed, or keep the current acceleration
+(braking until standstill)."""
+
+_DEFAULT_ACCELERATIONS = tuple(float(a) for a in np.round(np.arange(-6.0, 3.0 + 1e-9, 0.5), 6))
+
+
+def check_risk_factors(risk_factors: Any, key: str = "risk_factor") -> np.ndarray:
+    """Return risk factors as a 1-D float array, each in (0, 1], or raise :class:`ConfigError`."""
+    arr = np.atleast_1d(np.asarray(risk_factors, dtype=float))
+    if arr.ndim != 1 or arr.size == 0:
+        raise ConfigError(f"{key} must be a number or a 1-D sequence of numbers, got shape {arr.shape}")
+    if not (arr.min() > 0.0 and arr.max() <= 1.0):  # also False for NaN
+        bad = arr[~((arr > 0.0) & (arr <= 1.0))]
+        raise ConfigError(f"{key}={bad.tolist()} out of range; allowed: (0, 1]")
+    return arr
+
+
+@dataclasses.dataclass(frozen=True)
+class RiskMapsConfig:
+    """Parameters of the Risk Maps behaviour planner (risk factors are given per call).
+
+    Uncertainty (``notes/risk-model.md`` §3), in each vehicle's own frame::
+
+        sigma_lon(s) = sigma_lon0_m + min(sigma_lon_growth_per_m * dx(s), alpha * <who>_sigma_lon_growth_max_m)
+        sigma_lat(s) = sigma_lat0_m + min(sigma_lat_growth_per_m * dx(s), sigma_lat_growth_max_m)
+
+    with ``dx(s)`` the distance travelled up to prediction time ``s`` and ``<who>`` the ego or the others.
+    """
+
+    time_step_s: float = 0.1
+    """Prediction step Δt [s]."""
+    horizon_s: float = 6.0
+    """Prediction horizon s_H [s]; an integer multiple of ``time_step_s``."""
+    accelerations_mps2: tuple[float, ...] = _DEFAULT_ACCELERATIONS
+    """Behaviour accelerations a^h [m/s²]; must contain 0 (the constant-velocity behaviour)."""
+    target_speeds_mps: tuple[float, ...] | None = None
+    """Behaviour target speeds [m/s]. None: 0 for braking, the desired speed for accelerating.
+    Given: every (a^h, target) pair is a behaviour (pairs whose target lies on the wrong side
+    of the current speed degenerate to constant velocity)."""
+    sigma_lon0_m: float = 0.3
+    """Initial longitudinal standard deviation [m]."""
+    sigma_lat0_m: float = 0.3
+    """Initial lateral standard deviation [m]."""
+    sigma_lon_growth_per_m: float = 0.1
+    """Longitudinal σ growth per metre travelled, k_lon [m/m]."""
+    sigma_lat_growth_per_m: float = 0.02
+    """Lateral σ growth per metre travelled, k_lat [m/m]."""
+    ego_sigma_lon_growth_max_m: float = 4.0
+    """Maximum longitudinal σ growth of the ego at α = 1 [m]; scaled by α (paper)."""
+    other_sigma_lon_growth_max_m: float = 4.0
+    """Maximum longitudinal σ growth of the other vehicles at α = 1 [m]; scaled by α (paper)."""
+    sigma_lat_growth_max_m: float = 0.5
+    """Maximum lateral σ growth [m]; not scaled by α (paper)."""
+    max_event_rate_per_s: float = 10.0
+    """Collision event rate at full overlap, τ0⁻¹ [1/s]."""
+    escape_rate_per_s: float = 0.3
+    """Escape rate τ_esc⁻¹ [1/s]: discounts far-future events."""
+    utility_weight: float = 0.05
+    """Weight w_U of the progress utility."""
+    comfort_weight: float = 0.01
+    """Weight w_O of the acceleration magnitude × duration cost."""
+    jerk_weight: float = 0.005
+    """Weight w_J of the change from the current acceleration."""
+    reference_acceleration_mps2: float = 3.0
+    """Acceleration a_ref normalising the comfort terms [m/s²]."""
+    other_prediction: str = "constant_velocity"
+    """Prediction of the other vehicles, one of :data:`OTHER_PREDICTIONS`."""
+
+    def __post_init__(self) -> None:
+        """Validate every field; raise :class:`ConfigError` naming the first bad one."""
+        set_ = object.__setattr__
+        positive = ("time_step_s", "horizon_s", "max_event_rate_per_s", "reference_acceleration_mps2")
+        for key in positive:
+            set_(self, key, check_range(key, getattr(self, key), 0.0, None, lo_open=True))
+        non_negative = (
+            "sigma_lon_growth_per_m",
+            "sigma_lat_growth_per_m",
+            "ego_sigma_lon_growth_max_m",
+            "other_sigma_lon_growth_max_m",
+            "sigma_lat_growth_max_m",
+            "escape_rate_per_s",
+            "utility_weight",
+            "comfort_weight",
+            "jerk_weight",
+        )
+        for key in non_negative:
+            set_(self, key, check_range(key, getattr(self, key), 0.0, None))
+        for key in ("sigma_lon0_m", "sigma_lat0_m"):
+            set_(self, key, check_range(key, getattr(self, key), 0.0, None, lo_open=True))
+        if self.horizon_s < self.time_step_s:
+            raise ConfigError(
+                f"horizon_s={self.horizon_s} is shorter than time_step_s={self.time_step_s}; "
+                "allowed: horizon_s >= time_step_s"
+            )
+        steps = self.horizon_s / self.time_step_s
+        if abs(steps - round(steps)) > 1e-6 * max(1.0, steps):
+            raise ConfigError(
+                f"horizon_s={self.horizon_s} is not an integer multiple of time_step_s={self.time_step_s}"
+            )
+        if round(steps) > 10_000:
+            raise ConfigError(f"horizon_s / time_step_s = {round(steps)} steps; allowed: at most 10000")
+        accelerations = check_finite_sequence("accelerations_mps2", self.accelerations_mps2)
+        for i, a in enumerate(accelerations):
+            check_range(f"accelerations_mps2[{i}]", a, -20.0, 20.0)
+        if len(set(accelerations)) != len(accelerations):
+            raise ConfigError(f"accelerations_mps2={list(accelerations)} contains duplicates")
+        if 0.0 not in accelerations:
+            raise ConfigError(
+                f"accelerations_mps2={list(accelerations)} must contain 0.0 (the constant-velocity behaviour)"
+            )
+        set_(self, "accelerations_mps2", accelerations)
+        if self.target_speeds_mps is not None:
+            targets = check_finite_sequence("target_speeds_mps", self.target_speeds_mps)
+            for i, v in enumerate(targets):
+                check_range(f"target_speeds_mps[{i}]", v, 0.0, None)
+            set_(self, "target_speeds_mps", targets)
+        check_choice("other_prediction", self.other_prediction, OTHER_PREDICTIONS)
+
+    @property
+    def num_steps(self) -> int:
+        """Number of prediction steps K = horizon_s / time_step_s."""
+        return round(self.horizon_s / self.time_step_s)
+
+    @classmethod
+    def from_dict(cls, mapping: Mapping[str, Any] | None = None) -> RiskMapsConfig:
+        """Build a config from a mapping; unknown keys raise :class:`ConfigError` listing the valid ones."""
+        return config_from_mapping(cls, mapping)
+
+    def to_dict(self) -> dict[str, Any]:
+        """Return the config as a plain dict (tuples become lists, so it serialises to JSON/YAML)."""
+        return {k: list(v) if isinstance(v, tuple) else v for k, v in dataclasses.asdict(self).items()}
+
+    def replace(self, **changes: Any) -> RiskMapsConfig:
+        """Return a copy with ``changes`` applied and validated."""
+        return RiskMapsConfig.from_dict({**dataclasses.asdict(self), **changes})

@@ -1,0 +1,219 @@
+"""The Risk Maps behaviour planner: C(a^h) = R(a^h) − U(a^h) + O(a^h), a_opt = argmin_h C (paper).
+
+One call plans for several risk factors at once. Everything is one NumPy expression over arrays of
+shape (risk factors A, behaviours H, time steps K, other vehicles N): no Python loop over any of them.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from typing import Any
+
+import numpy as np
+
+from riskwarn_env.risk.behaviours import behaviour_fan, motion_profile
+from riskwarn_env.risk.config import RiskMapsConfig, check_risk_factors
+from riskwarn_env.risk.gaussian import rotated_covariance_components
+from riskwarn_env.risk.scene import Scene
+from riskwarn_env.risk.survival import survival_risk
+
+__all__ = ["Plan", "RiskMapsPlanner"]
+
+_INV_PI = 1.0 / np.pi
+
+
+@dataclasses.dataclass(frozen=True, eq=False)
+class Plan:
+    """Result of one planner call: per risk factor (A) and behaviour (H), over time steps (K).
+
+    ``event_rate_per_s`` and ``survival`` are what the Risk Map picture (:mod:`riskwarn_env.risk_map`) draws.
+    """
+
+    risk_factors: np.ndarray
+    """(A,) risk factors α of this call."""
+    accelerations_mps2: np.ndarray
+    """(H,) behaviour accelerations a^h [m/s²]."""
+    target_speeds_mps: np.ndarray
+    """(H,) behaviour target speeds [m/s]."""
+    ramp_duration_s: np.ndarray
+    """(H,) time each behaviour accelerates before holding its speed [s]."""
+    time_s: np.ndarray
+    """(K,) prediction times s_k [s]."""
+    speed_mps: np.ndarray
+    """(H, K) ego speed of each behaviour [m/s]."""
+    risk: np.ndarray
+    """(A, H) collision risk R in [0, 1]."""
+    utility: np.ndarray
+    """(H,) utility U."""
+    comfort: np.ndarray
+    """(H,) comfort cost O."""
+    cost: np.ndarray
+    """(A, H) cost C = R − U + O."""
+    best_index: np.ndarray
+    """(A,) index of the chosen behaviour, argmin_h C."""
+    constant_velocity_index: int
+    """Index of the constant-velocity behaviour (a = 0)."""
+    event_rate_per_s: np.ndarray
+    """(A, H, K) collision event rate summed over the other vehicles [1/s]."""
+    survival: np.ndarray
+    """(A, H, K) survival S_k at the start of each step."""
+    max_event_rate_per_s: float
+    """τ0⁻¹ of the config: ``event_rate_per_s / max_event_rate_per_s`` is the collision indicator in [0, N]."""
+
+    @property
+    def acceleration_mps2(self) -> np.ndarray:
+        """(A,) acceleration of the chosen behaviour [m/s²]."""
+        return self.accelerations_mps2[self.best_index]
+
+    @property
+    def constant_velocity_risk(self) -> np.ndarray:
+        """(A,) risk of keeping the current speed, the basis of the warning signal (paper)."""
+        return self.risk[:, self.constant_velocity_index]
+
+    @property
+    def planned_speed_mps(self) -> np.ndarray:
+        """(A, K) speed profile of the chosen behaviour [m/s]."""
+        return self.speed_mps[self.best_index]
+
+
+class RiskMapsPlanner:
+    """Gaussian collision risk + survival analysis behaviour planner (Risk Maps).
+
+    Args:
+        config: a :class:`RiskMapsConfig`, a mapping of its fields, or None for the defaults.
+        **overrides: fields that replace those of ``config``.
+
+    Example:
+        >>> from riskwarn_env.risk import RiskMapsPlanner, Scene, Vehicle
+        >>> scene = Scene(ego=Vehicle((0.0, 0.0), 0.0, 10.0), desired_speed_mps=14.0)
+        >>> plan = RiskMapsPlanner().plan(scene, risk_factors=[1.0, 0.04])
+        >>> plan.acceleration_mps2.tolist(), plan.constant_velocity_risk.tolist()
+        ([1.5, 1.5], [0.0, 0.0])
+    """
+
+    def __init__(self, config: RiskMapsConfig | dict[str, Any] | None = None, **overrides: Any) -> None:
+        """Validate the config and precompute the time grid."""
+        if config is None or isinstance(config, dict):
+            config = RiskMapsConfig.from_dict({**(config or {}), **overrides})
+        elif overrides:
+            config = config.replace(**overrides)
+        if not isinstance(config, RiskMapsConfig):
+            raise TypeError(f"config must be a RiskMapsConfig, a dict or None, got {type(config).__name__}")
+        self.config = config
+        self._time_s = np.arange(config.num_steps) * config.time_step_s
+        self._accelerations = np.asarray(config.accelerations_mps2)
+        self._targets = None if config.target_speeds_mps is None else np.asarray(config.target_speeds_mps)
+        self._buffers: tuple[np.ndarray, ...] | None = None
+
+    def __repr__(self) -> str:
+        """Show the config."""
+        return f"RiskMapsPlanner({self.config!r})"
+
+    def plan(self, scene: Scene, risk_factors: Any = 1.0) -> Plan:
+        """Plan the ego's longitudinal behaviour in ``scene`` for each risk factor α in (0, 1]."""
+        cfg = self.config
+        alphas = check_risk_factors(risk_factors)
+        arr = scene.arrays
+        t = self._time_s
+        acc, tgt = behaviour_fan(self._accelerations, self._targets, scene.desired_speed_mps)
+        h, n = len(acc), len(scene.others)
+        a_cur = arr.acceleration_mps2[0]
+
+        # Motion of all rows: H ego behaviours, then the N others.
+        if cfg.other_prediction == "constant_acceleration":
+            other_acc = arr.acceleration_mps2[1:]
+        else:
+            other_acc = np.zeros(n)
+        row_speed = np.concatenate((np.full(h, arr.speed_mps[0]), arr.speed_mps[1:]))
+        row_acc = np.concatenate((acc, other_acc))
+        row_target = np.concatenate((tgt, np.where(other_acc < 0.0, 0.0, np.inf)))
+        speed, distance, ramp = motion_profile(row_speed, row_acc, row_target, t)
+        ego_speed = speed[:h]
+
+        # Utility and comfort do not depend on the risk factor.
+        utility = cfg.utility_weight * np.minimum(ego_speed, scene.desired_speed_mps).mean(axis=1)
+        utility /= scene.desired_speed_mps
+        inv_aref2 = 1.0 / cfg.reference_acceleration_mps2**2
+        ramp_fraction = np.minimum(ramp[:h], cfg.horizon_s) / cfg.horizon_s
+        comfort = (cfg.comfort_weight * acc * acc * ramp_fraction + cfg.jerk_weight * (acc - a_cur) ** 2) * inv_aref2
+
+        if n == 0:
+            rate = np.zeros((len(alphas), h, len(t)))
+        else:
+            rate = self._event_rates(arr, alphas, h, n, distance)
+        survival, risk = survival_risk(rate, cfg.time_step_s, cfg.escape_rate_per_s)
+        cost = risk - utility + comfort
+        return Plan(
+            risk_factors=alphas,
+            accelerations_mps2=acc,
+            target_speeds_mps=tgt,
+            ramp_duration_s=ramp[:h],
+            time_s=t,
+            speed_mps=ego_speed,
+            risk=risk,
+            utility=utility,
+            comfort=comfort,
+            cost=cost,
+            best_index=np.argmin(cost, axis=1),
+            constant_velocity_index=int(np.flatnonzero(acc == 0.0)[0]),
+            event_rate_per_s=rate,
+            survival=survival,
+            max_event_rate_per_s=cfg.max_event_rate_per_s,
+        )
+
+    def _workspace(self, shape: tuple[int, ...]) -> tuple[np.ndarray, ...]:
+        """Five reusable (A, H, N, K) buffers: fresh large arrays every call cost more than the arithmetic."""
+        if self._buffers is None or self._buffers[0].shape != shape:
+            self._buffers = tuple(np.empty(shape) for _ in range(5))
+        return self._buffers
+
+    def _event_rates(self, arr: Any, alphas: np.ndarray, h: int, n: int, distance: np.ndarray) -> np.ndarray:
+        """Collision event rates (A, H, K) summed over the N others, from the rows' travelled distances."""
+        cfg = self.config
+        rows = np.concatenate((np.zeros(h, dtype=np.intp), np.arange(1, n + 1)))
+        x, y, cos, sin = arr.paths.lookup(rows, arr.arc_m[rows][:, None] + distance, arr.lateral_m[rows])
+
+        # Per-row variances in the vehicle frame; α caps the longitudinal growth only (paper).
+        length2 = (arr.length_m[rows] ** 2 * _INV_PI)[:, None]
+        width2 = (arr.width_m[rows] ** 2 * _INV_PI)[:, None]
+        cap = np.concatenate((np.full(h, cfg.ego_sigma_lon_growth_max_m), np.full(n, cfg.other_sigma_lon_growth_max_m)))
+        lon_growth = np.minimum(cfg.sigma_lon_growth_per_m * distance, alphas[:, None, None] * cap[None, :, None])
+        var_lon = (cfg.sigma_lon0_m + lon_growth) ** 2 + length2  # (A, B, K)
+        var_lat = (
+            cfg.sigma_lat0_m + np.minimum(cfg.sigma_lat_growth_per_m * distance, cfg.sigma_lat_growth_max_m)
+        ) ** 2
+        var_lat += width2  # (B, K)
+        xx, xy, yy = rotated_covariance_components(var_lon, var_lat, cos, sin)
+
+        # Pairs ego behaviour h × other j, laid out (A, H, N, K) so that every inner loop runs along K.
+        dx = x[None, h:] - x[:h, None]  # (H, N, K): other − ego
+        dy = y[None, h:] - y[:h, None]
+        # det(Σ_shape,ego + Σ_shape,other) depends only on the heading difference Δψ:
+        # l_e w_e + l_o w_o + (l_e w_o + w_e l_o) cos²Δψ + (l_e l_o + w_e w_o) sin²Δψ.
+        le, we = length2[:h, None], width2[:h, None]
+        lo, wo = length2[None, h:], width2[None, h:]
+        cos_rel = cos[None, h:] * cos[:h, None]
+        cos_rel += sin[None, h:] * sin[:h, None]
+        cos_rel *= cos_rel
+        det_shape = le * we + lo * wo + (le * lo + we * wo) + (le * wo + we * lo - le * lo - we * wo) * cos_rel
+        det_shape *= cfg.max_event_rate_per_s**2
+
+        shape = (len(alphas), h, n, len(self._time_s))
+        sxx, sxy, syy, det, tmp = self._workspace(shape)
+        np.add(xx[:, :h, None], xx[:, None, h:], out=sxx)
+        np.add(xy[:, :h, None], xy[:, None, h:], out=sxy)
+        np.add(yy[:, :h, None], yy[:, None, h:], out=syy)
+        np.multiply(sxx, syy, out=det)
+        det -= np.multiply(sxy, sxy, out=tmp)
+        # exponent −½ dᵀ Σ⁻¹ d = (−½ syy dx² + sxy dx dy − ½ sxx dy²) / det
+        syy *= -0.5 * dx * dx
+        sxy *= dx * dy
+        sxx *= -0.5 * dy * dy
+        syy += sxy
+        syy += sxx
+        syy /= det
+        expo = np.exp(syy, out=syy)
+        np.divide(det_shape, det, out=det)
+        np.sqrt(det, out=det)
+        det *= expo  # τ0⁻¹ · sqrt(det Σ_shape / det Σ_total) · exp(...), per pair
+        return det.sum(axis=-2)

@@ -1,0 +1,142 @@
+"""The planner's input: the ego and the other vehicles, each on its own path.
+
+A path is a 2-D polyline (lane centre line, or a route through an intersection). Prediction moves
+each vehicle along its path, keeping its current lateral offset from it; without a path a vehicle
+moves on the straight line through its position along its heading.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from functools import cached_property
+
+import numpy as np
+
+from riskwarn_env.risk.paths import PathSet
+from riskwarn_env.validation import ConfigError, check_range
+
+__all__ = ["Scene", "Vehicle"]
+
+DEFAULT_LENGTH_M = 4.5
+DEFAULT_WIDTH_M = 1.8
+
+
+@dataclasses.dataclass(frozen=True, eq=False)
+class Vehicle:
+    """State of one vehicle at the current time.
+
+    Args:
+        position_m: centre position (x, y) [m].
+        heading_rad: heading [rad], used for the path when ``path_m`` is None.
+        speed_mps: speed along the path [m/s], >= 0.
+        length_m: footprint length [m].
+        width_m: footprint width [m].
+        path_m: polyline (M, 2) [m], M >= 2, in driving direction; None: straight along ``heading_rad``.
+        acceleration_mps2: current acceleration [m/s²] (comfort term for the ego; prediction of the
+            others when ``other_prediction="constant_acceleration"``).
+    """
+
+    position_m: tuple[float, float]
+    heading_rad: float
+    speed_mps: float
+    length_m: float = DEFAULT_LENGTH_M
+    width_m: float = DEFAULT_WIDTH_M
+    path_m: np.ndarray | None = None
+    acceleration_mps2: float = 0.0
+
+    def __post_init__(self) -> None:
+        """Validate the state; raise :class:`ConfigError` naming the bad field."""
+        set_ = object.__setattr__
+        pos = np.asarray(self.position_m, dtype=float)
+        if pos.shape != (2,) or not np.all(np.isfinite(pos)):
+            raise ConfigError(f"position_m={self.position_m!r} must be two finite numbers (x, y)")
+        set_(self, "position_m", (float(pos[0]), float(pos[1])))
+        set_(self, "heading_rad", check_range("heading_rad", self.heading_rad))
+        set_(self, "speed_mps", check_range("speed_mps", self.speed_mps, 0.0, None))
+        set_(self, "length_m", check_range("length_m", self.length_m, 0.0, None, lo_open=True))
+        set_(self, "width_m", check_range("width_m", self.width_m, 0.0, None, lo_open=True))
+        set_(self, "acceleration_mps2", check_range("acceleration_mps2", self.acceleration_mps2))
+        if self.path_m is None:
+            direction = np.array([np.cos(self.heading_rad), np.sin(self.heading_rad)])
+            path = np.stack([pos, pos + direction])
+        else:
+            path = np.array(self.path_m, dtype=float)
+            if path.ndim != 2 or path.shape[1] != 2 or path.shape[0] < 2:
+                raise ConfigError(f"path_m must have shape (M >= 2, 2), got {path.shape}")
+            if not np.all(np.isfinite(path)):
+                raise ConfigError("path_m contains non-finite values")
+            if np.any(np.hypot(*np.diff(path, axis=0).T) <= 1e-9):
+                raise ConfigError("path_m has consecutive duplicate points (zero-length segments)")
+        path.setflags(write=False)
+        set_(self, "path_m", path)
+
+
+@dataclasses.dataclass(frozen=True, eq=False)
+class Scene:
+    """What the planner sees at one time: the ego, the others and the ego's desired speed.
+
+    Args:
+        ego: the ego vehicle.
+        desired_speed_mps: the ego's desired speed (speed limit) [m/s], > 0.
+        others: the other traffic participants.
+    """
+
+    ego: Vehicle
+    desired_speed_mps: float
+    others: tuple[Vehicle, ...] = ()
+
+    def __post_init__(self) -> None:
+        """Validate types and values."""
+        if not isinstance(self.ego, Vehicle):
+            raise ConfigError(f"ego must be a Vehicle, got {type(self.ego).__name__}")
+        others = tuple(self.others)
+        for i, v in enumerate(others):
+            if not isinstance(v, Vehicle):
+                raise ConfigError(f"others[{i}] must be a Vehicle, got {type(v).__name__}")
+        object.__setattr__(self, "others", others)
+        object.__setattr__(
+            self,
+            "desired_speed_mps",
+            check_range("desired_speed_mps", self.desired_speed_mps, 0.0, None, lo_open=True),
+        )
+
+    @property
+    def vehicles(self) -> tuple[Vehicle, ...]:
+        """The ego followed by the others."""
+        return (self.ego, *self.others)
+
+    @cached_property
+    def arrays(self) -> SceneArrays:
+        """The scene as stacked arrays, computed once per scene (ego first)."""
+        return SceneArrays.from_vehicles(self.vehicles)
+
+
+@dataclasses.dataclass(frozen=True, eq=False)
+class SceneArrays:
+    """Struct-of-arrays view of a scene: row 0 is the ego, rows 1..N the others."""
+
+    speed_mps: np.ndarray
+    acceleration_mps2: np.ndarray
+    length_m: np.ndarray
+    width_m: np.ndarray
+    paths: PathSet
+    arc_m: np.ndarray
+    """Current arc-length position of each vehicle on its path [m]."""
+    lateral_m: np.ndarray
+    """Current signed lateral offset from the path (left positive) [m]."""
+
+    @classmethod
+    def from_vehicles(cls, vehicles: tuple[Vehicle, ...]) -> SceneArrays:
+        """Stack the vehicles' states and project their positions onto their paths."""
+        paths = PathSet([v.path_m for v in vehicles])
+        position = np.array([v.position_m for v in vehicles])
+        arc, lateral = paths.project(position)
+        return cls(
+            speed_mps=np.array([v.speed_mps for v in vehicles]),
+            acceleration_mps2=np.array([v.acceleration_mps2 for v in vehicles]),
+            length_m=np.array([v.length_m for v in vehicles]),
+            width_m=np.array([v.width_m for v in vehicles]),
+            paths=paths,
+            arc_m=arc,
+            lateral_m=lateral,
+        )

@@ -1,0 +1,44 @@
+"""Survival analysis: event rates over the horizon -> one risk value (``notes/risk-model.md`` §5.3).
+
+With the rates held constant on each step [s_k, s_k + Δt) the discrete form is exact::
+
+    λ_k = τ_esc⁻¹ + r_k
+    S_k = exp(-Δt Σ_{m<k} λ_m)                  (S_0 = 1)
+    q_k = r_k / λ_k · (1 - exp(-λ_k Δt))        (collision is the first event, in step k)
+    R   = Σ_k q_k S_k                           (severity 1: the collision probability, paper)
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+__all__ = ["survival_risk"]
+
+_TINY = 1e-300
+
+
+def survival_risk(
+    rate_per_s: np.ndarray, time_step_s: float, escape_rate_per_s: float = 0.0
+) -> tuple[np.ndarray, np.ndarray]:
+    """Survival S_k at the start of each step and the integrated risk R.
+
+    Args:
+        rate_per_s: collision event rates r_k >= 0 [1/s], time along the last axis (..., K).
+        time_step_s: Δt [s].
+        escape_rate_per_s: τ_esc⁻¹ >= 0 [1/s].
+
+    Returns:
+        ``(survival, risk)``: survival of shape (..., K) starting at 1, risk of shape (...) in [0, 1].
+
+    Example:
+        >>> s, r = survival_risk(np.full(10, 1.0), 0.1)  # rate 1/s for 1 s: R = 1 - e^-1
+        >>> round(float(r), 6), float(s[0])
+        (0.632121, 1.0)
+    """
+    lam = rate_per_s + escape_rate_per_s
+    total = np.cumsum(lam, axis=-1)
+    survival = np.exp(-time_step_s * (total - lam))
+    first_event = rate_per_s * (-np.expm1(-time_step_s * lam) / np.maximum(lam, _TINY))
+    first_event *= survival
+    risk = first_event.sum(axis=-1)
+    return survival, risk
