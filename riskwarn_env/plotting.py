@@ -34,7 +34,7 @@ def plot_risk_map(
     with np.errstate(divide="ignore"):
         log_value = np.log10(np.clip(risk_map.indicator, 10.0 ** LOG_RANGE[0], 1.0))
     dt = plan.time_s[1] - plan.time_s[0] if len(plan.time_s) > 1 else 1.0
-    time_edges = np.append(plan.time_s, plan.time_s[-1] + dt)
+    time_edges = np.append(plan.time_s - 0.5 * dt, plan.time_s[-1] + 0.5 * dt)  # time_s are step midpoints
     mesh = ax.pcolormesh(
         time_edges,
         risk_map.speed_edges_mps,
@@ -47,7 +47,7 @@ def plot_risk_map(
     centres = 0.5 * (risk_map.speed_edges_mps[1:] + risk_map.speed_edges_mps[:-1])
     if np.nanmax(np.nan_to_num(risk_map.indicator, nan=0.0)) > threshold:
         ax.contour(
-            plan.time_s + 0.5 * dt,
+            plan.time_s,
             centres,
             np.nan_to_num(log_value, nan=LOG_RANGE[0]).T,
             levels=[np.log10(threshold)],

@@ -38,7 +38,7 @@ class Plan:
     ramp_duration_s: np.ndarray
     """(H,) time each behaviour accelerates before holding its speed [s]."""
     time_s: np.ndarray
-    """(K,) prediction times s_k [s]."""
+    """(K,) prediction times s_k [s]: the midpoints (k + ½)Δt of the steps."""
     speed_mps: np.ndarray
     """(H, K) ego speed of each behaviour [m/s]."""
     risk: np.ndarray
@@ -100,7 +100,9 @@ class RiskMapsPlanner:
         if not isinstance(config, RiskMapsConfig):
             raise TypeError(f"config must be a RiskMapsConfig, a dict or None, got {type(config).__name__}")
         self.config = config
-        self._time_s = np.arange(config.num_steps) * config.time_step_s
+        # Midpoints of the K steps: rates held constant on each step are sampled at its centre, which
+        # makes the survival integral second-order accurate in Δt.
+        self._time_s = (np.arange(config.num_steps) + 0.5) * config.time_step_s
         self._accelerations = np.asarray(config.accelerations_mps2)
         self._targets = None if config.target_speeds_mps is None else np.asarray(config.target_speeds_mps)
         self._buffers: tuple[np.ndarray, ...] | None = None

@@ -27,7 +27,7 @@ class RiskMap:
 
     risk_factor: float
     time_s: np.ndarray
-    """(K,) prediction times (cell starts) [s]."""
+    """(K,) prediction times (cell centres) [s]."""
     speed_edges_mps: np.ndarray
     """(V + 1,) speed bin edges [m/s]."""
     indicator: np.ndarray

@@ -1,0 +1,40 @@
+import json
+import subprocess
+import sys
+
+from riskwarn_env.cli import main
+
+
+def test_riskmap_writes_png_and_summary(tmp_path, capsys):
+    out = tmp_path / "fig" / "crossing.png"
+    assert (
+        main(["riskmap", "--scene", "crossing", "--risk-factor", "1.0", "--risk-factor", "0.04", "--out", str(out)])
+        == 0
+    )
+    assert out.read_bytes()[:4] == b"\x89PNG"
+    summary = json.loads(out.with_suffix(".json").read_text())
+    accelerations = [p["planned_acceleration_mps2"] for p in summary["plans"]]
+    assert accelerations[0] < 0.0 < accelerations[1]
+    assert "alpha=1.00" in capsys.readouterr().out
+
+
+def test_riskmap_bad_input_is_a_clear_error(tmp_path, capsys):
+    assert main(["riskmap", "--risk-factor", "1.5", "--out", str(tmp_path / "x.png")]) == 2
+    assert "risk_factor=[1.5] out of range; allowed: (0, 1]" in capsys.readouterr().err
+    assert main(["riskmap", "--planner-config", '{"horizon": 3}', "--out", str(tmp_path / "x.png")]) == 2
+    assert "unknown RiskMapsConfig key(s) ['horizon']" in capsys.readouterr().err
+    assert not (tmp_path / "x.png").exists()
+
+
+def test_console_script_is_installed():
+    result = subprocess.run([sys.executable, "-m", "riskwarn_env.cli", "--help"], capture_output=True, text=True)
+    assert result.returncode == 0 and "riskmap" in result.stdout
+
+
+def test_risk_package_imports_neither_gymnasium_nor_highway_env():
+    code = (
+        "import sys, riskwarn_env.risk, riskwarn_env.risk.risk_map; "
+        "print(sorted(m for m in ('gymnasium', 'highway_env', 'matplotlib', 'pandas') if m in sys.modules))"
+    )
+    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert result.stdout.strip() == "[]"
