@@ -39,13 +39,18 @@ def motion_profile(
     Returns:
         ``speed (B, K)``, ``distance (B, K)`` travelled since time 0, and the ramp durations ``T (B,)``.
     """
-    v0 = speed_mps[:, None]
-    a = acceleration_mps2[:, None]
     ramp = np.divide(
         target_speed_mps - speed_mps, acceleration_mps2, out=np.zeros_like(speed_mps), where=acceleration_mps2 != 0.0
     )
-    ramp = np.maximum(ramp, 0.0)[:, None]
-    tau = np.minimum(time_s, ramp)  # (B, K)
-    speed = np.maximum(v0 + a * tau, 0.0)  # held after the ramp
-    distance = v0 * tau + 0.5 * a * tau * tau + speed * (time_s - tau)
-    return speed, distance, ramp[:, 0]
+    np.maximum(ramp, 0.0, out=ramp)
+    tau = np.minimum(time_s, ramp[:, None])  # (B, K) time spent on the ramp
+    a_tau = acceleration_mps2[:, None] * tau
+    speed = speed_mps[:, None] + a_tau
+    np.maximum(speed, 0.0, out=speed)  # held after the ramp
+    # distance = v0 t + a τ (t − τ/2)
+    tau *= -0.5
+    tau += time_s
+    a_tau *= tau
+    distance = np.multiply.outer(speed_mps, time_s)
+    distance += a_tau
+    return speed, distance, ramp

@@ -106,6 +106,8 @@ class RiskMapsPlanner:
         self._accelerations = np.asarray(config.accelerations_mps2)
         self._targets = None if config.target_speeds_mps is None else np.asarray(config.target_speeds_mps)
         self._buffers: tuple[np.ndarray, ...] | None = None
+        # behaviour_fan puts the zero acceleration first when targets are given
+        self._cv_index = config.accelerations_mps2.index(0.0) if self._targets is None else 0
 
     def __repr__(self) -> str:
         """Show the config."""
@@ -128,7 +130,7 @@ class RiskMapsPlanner:
             other_acc = np.zeros(n)
         row_speed = np.concatenate((np.full(h, arr.speed_mps[0]), arr.speed_mps[1:]))
         row_acc = np.concatenate((acc, other_acc))
-        row_target = np.concatenate((tgt, np.where(other_acc < 0.0, 0.0, np.inf)))
+        row_target = np.concatenate((tgt, np.where(other_acc < 0.0, 0.0, np.inf)))  # brake to a stop
         speed, distance, ramp = motion_profile(row_speed, row_acc, row_target, t)
         ego_speed = speed[:h]
 
@@ -157,7 +159,7 @@ class RiskMapsPlanner:
             comfort=comfort,
             cost=cost,
             best_index=np.argmin(cost, axis=1),
-            constant_velocity_index=int(np.flatnonzero(acc == 0.0)[0]),
+            constant_velocity_index=self._cv_index,
             event_rate_per_s=rate,
             survival=survival,
             max_event_rate_per_s=cfg.max_event_rate_per_s,
@@ -191,13 +193,16 @@ class RiskMapsPlanner:
         dx = x[None, h:] - x[:h, None]  # (H, N, K): other − ego
         dy = y[None, h:] - y[:h, None]
         # det(Σ_shape,ego + Σ_shape,other) depends only on the heading difference Δψ:
-        # l_e w_e + l_o w_o + (l_e w_o + w_e l_o) cos²Δψ + (l_e l_o + w_e w_o) sin²Δψ.
+        # l_e w_e + l_o w_o + (l_e w_o + w_e l_o) cos²Δψ + (l_e l_o + w_e w_o) sin²Δψ
+        #   = (l_e + w_o)(w_e + l_o) + (l_e − w_e)(w_o − l_o) cos²Δψ,  l = L²/π, w = W²/π.
         le, we = length2[:h, None], width2[:h, None]
         lo, wo = length2[None, h:], width2[None, h:]
         cos_rel = cos[None, h:] * cos[:h, None]
         cos_rel += sin[None, h:] * sin[:h, None]
         cos_rel *= cos_rel
-        det_shape = le * we + lo * wo + (le * lo + we * wo) + (le * wo + we * lo - le * lo - we * wo) * cos_rel
+        cos_rel *= (le - we) * (wo - lo)
+        cos_rel += (le + wo) * (we + lo)
+        det_shape = cos_rel
         det_shape *= cfg.max_event_rate_per_s**2
 
         shape = (len(alphas), h, n, len(self._time_s))

@@ -36,9 +36,15 @@ def survival_risk(
         (0.632121, 1.0)
     """
     lam = rate_per_s + escape_rate_per_s
-    total = np.cumsum(lam, axis=-1)
-    survival = np.exp(-time_step_s * (total - lam))
-    first_event = rate_per_s * (-np.expm1(-time_step_s * lam) / np.maximum(lam, _TINY))
+    survival = np.cumsum(lam, axis=-1)
+    survival -= lam
+    survival *= -time_step_s
+    np.exp(survival, out=survival)
+    # q_k = r_k (1 − e^(−λ_k Δt)) / λ_k, with λ = 0 only where r = 0 (then q = 0)
+    first_event = np.expm1(lam * -time_step_s)
+    np.negative(first_event, out=first_event)
+    first_event *= rate_per_s
+    first_event /= np.maximum(lam, _TINY) if escape_rate_per_s <= 0.0 else lam
     first_event *= survival
     risk = first_event.sum(axis=-1)
     return survival, risk
