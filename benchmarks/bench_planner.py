@@ -20,10 +20,10 @@ from pathlib import Path
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from _machine import machine_info  # noqa: E402
+from _machine import machine_info
 
-from riskwarn_env.risk import RiskMapsConfig, RiskMapsPlanner, Scene, gaussian_overlap  # noqa: E402
-from riskwarn_env.risk.demo_scenes import multi_lane_scene  # noqa: E402
+from riskwarn_env.risk import RiskMapsConfig, RiskMapsPlanner, Scene, gaussian_overlap
+from riskwarn_env.risk.demo_scenes import multi_lane_scene
 
 NUM_OTHERS = (1, 2, 4, 8, 16)
 RISK_FACTORS = {1: [0.5], 11: list(np.round(np.linspace(0.04, 1.0, 11), 3))}
@@ -85,11 +85,23 @@ def main() -> None:
     targets = []
     for (what, n, a), limit in TARGETS_MS.items():
         row = next(r for r in rows if r["num_others"] == n and r["num_risk_factors"] == a)
-        targets.append({"what": f"{what} N={n} A={a}", "limit_ms": limit, "got_ms": row[f"{what}_ms"],
-                        "met": row[f"{what}_ms"] <= limit})
+        targets.append(
+            {
+                "what": f"{what} N={n} A={a}",
+                "limit_ms": limit,
+                "got_ms": row[f"{what}_ms"],
+                "met": row[f"{what}_ms"] <= limit,
+            }
+        )
     worst = max(r["plan_over_kernel"] for r in rows)
-    targets.append({"what": "plan / kernel (worst row)", "limit": MAX_PLANNER_OVER_KERNEL, "got": worst,
-                    "met": worst <= MAX_PLANNER_OVER_KERNEL})
+    targets.append(
+        {
+            "what": "plan / kernel (worst row)",
+            "limit": MAX_PLANNER_OVER_KERNEL,
+            "got": worst,
+            "met": worst <= MAX_PLANNER_OVER_KERNEL,
+        }
+    )
     result = {
         "benchmark": "planner",
         "config": {"behaviours": len(cfg.accelerations_mps2), "steps": cfg.num_steps, "repeat": repeat},

@@ -12,12 +12,11 @@ import sys
 from collections.abc import Sequence
 from pathlib import Path
 
-import numpy as np
-
+from riskwarn_env.config_io import load_mapping
 from riskwarn_env.risk.config import RiskMapsConfig, check_risk_factors
 from riskwarn_env.risk.demo_scenes import DEMO_SCENES
 from riskwarn_env.risk.risk_map import compute_risk_map
-from riskwarn_env.validation import ConfigError
+from riskwarn_env.validation import ConfigError, check_range
 
 __all__ = ["main"]
 
@@ -26,7 +25,8 @@ def _riskmap(args: argparse.Namespace) -> int:
     from riskwarn_env.plotting import risk_map_figure
 
     alphas = check_risk_factors(args.risk_factor or [1.0, 0.04])
-    config = RiskMapsConfig.from_dict(json.loads(args.planner_config) if args.planner_config else None)
+    check_range("--threshold", args.threshold, 0.0, None, lo_open=True)
+    config = RiskMapsConfig.from_dict(load_mapping(args.planner_config, "--planner-config"))
     scene = DEMO_SCENES[args.scene]()
     maps = [compute_risk_map(scene, float(a), config) for a in alphas]
     fig = risk_map_figure(maps, threshold=args.threshold, title=f"demo scene: {args.scene}")
@@ -71,7 +71,10 @@ def build_parser() -> argparse.ArgumentParser:
         help="risk factor α in (0, 1]; repeat for panels (default: 1.0 0.04)",
     )
     rm.add_argument("--threshold", type=float, default=1e-3, help="warning threshold R_thr (default: 1e-3)")
-    rm.add_argument("--planner-config", help="RiskMapsConfig overrides as JSON, e.g. '{\"horizon_s\": 5.0}'")
+    rm.add_argument(
+        "--planner-config",
+        help="RiskMapsConfig overrides: YAML/JSON file (e.g. configs/risk_maps.yaml) or inline '{horizon_s: 5}'",
+    )
     rm.add_argument("--out", default="riskmap.png", help="PNG path; a JSON summary is written beside it")
     rm.add_argument("--dpi", type=int, default=120)
     rm.set_defaults(func=_riskmap)
@@ -83,11 +86,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     try:
         return int(args.func(args))
-    except (ConfigError, json.JSONDecodeError) as err:
+    except ConfigError as err:
         print(f"riskwarn: error: {err}", file=sys.stderr)
         return 2
 
 
 if __name__ == "__main__":  # pragma: no cover
-    np.seterr(all="ignore")
     raise SystemExit(main())
