@@ -63,5 +63,5 @@ def test_shipped_planner_config_equals_the_defaults():
 
 
 def test_riskmap_rejects_non_positive_threshold(tmp_path, capsys):
-    assert main(["riskmap", "--threshold", "-1e-3", "--out", str(tmp_path / "x.png")]) == 2
+    assert main(["riskmap", "--threshold=-1e-3", "--out", str(tmp_path / "x.png")]) == 2
     assert "--threshold=-0.001 is out of range" in capsys.readouterr().err
