@@ -1,10 +1,15 @@
 """riskwarn-env: personalized Risk Maps driver warning as Gymnasium environments.
 
-The risk model and planner live in :mod:`riskwarn_env.risk` (plain NumPy).
+The risk model and planner live in :mod:`riskwarn_env.risk` (plain NumPy); the environments in
+:mod:`riskwarn_env.envs` (registered at import, see :mod:`riskwarn_env.registration`); the ego drivers
+in :mod:`riskwarn_env.drivers`.
 """
 
+from riskwarn_env.registration import ENV_IDS, register_envs
 from riskwarn_env.validation import ConfigError
 
 __version__ = "0.1.0"
 
-__all__ = ["ConfigError", "__version__"]
+register_envs()
+
+__all__ = ["ENV_IDS", "ConfigError", "__version__", "register_envs"]

@@ -43,6 +43,7 @@ class PathSet:
         cum = np.concatenate((np.zeros((n, 1)), np.cumsum(seg_len, axis=1)), axis=1) - EXTENSION_M
         directions = segments / seg_len[..., None]
         self.num_paths = n
+        self.length_m = cum[np.arange(n), lengths]  # arc length of the last given point of each path
         self._points = points
         self._segments = segments
         self._seg_len = seg_len
@@ -60,6 +61,51 @@ class PathSet:
             (seg_heading[:, :1], 0.5 * (seg_heading[:, 1:] + seg_heading[:, :-1]), seg_heading[:, -1:]), axis=1
         )
         self._flat_heading = point_heading.ravel()
+
+    def project_onto(self, row: int, points_m: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Arc length and signed lateral offset of many points (P, 2) on the one path ``row``."""
+        a = self._points[row, :-1]  # (S, 2)
+        seg = self._segments[row]
+        rel = points_m[:, None, :] - a  # (P, S, 2)
+        t = np.clip(np.einsum("psk,sk->ps", rel, seg) / self._seg_len[row] ** 2, 0.0, 1.0)
+        gap = rel - t[..., None] * seg
+        best = np.argmin(np.einsum("psk,psk->ps", gap, gap), axis=1)
+        cols = np.arange(len(points_m))
+        arc = self._cum[row, best] + t[cols, best] * self._seg_len[row, best]
+        d = self._directions[row, best]
+        r = rel[cols, best]
+        return arc, d[:, 0] * r[:, 1] - d[:, 1] * r[:, 0]
+
+    def crossings(self, row: int = 0) -> np.ndarray:
+        """Where path ``row`` first crosses each path (within the given polylines, not their extensions).
+
+        Returns (N, 2): arc length on ``row`` and on path j of the first crossing along ``row``; NaN
+        where they do not cross (and for ``row`` itself). Cached per row.
+        """
+        cache = self.__dict__.setdefault("_crossings", {})
+        if row in cache:
+            return cache[row]
+        a0 = self._points[row, :-1][None, :, None]  # (1, Sa, 1, 2)
+        da = self._segments[row][None, :, None]
+        b0 = self._points[:, None, :-1]  # (N, 1, Sb, 2)
+        db = self._segments[:, None]
+        denom = da[..., 0] * db[..., 1] - da[..., 1] * db[..., 0]
+        rel = b0 - a0
+        with np.errstate(divide="ignore", invalid="ignore"):
+            t = (rel[..., 0] * db[..., 1] - rel[..., 1] * db[..., 0]) / denom
+            u = (rel[..., 0] * da[..., 1] - rel[..., 1] * da[..., 0]) / denom
+        arc_a = self._cum[row, :-1][None, :, None] + t * self._seg_len[row][None, :, None]
+        arc_b = self._cum[:, None, :-1] + u * self._seg_len[:, None]
+        hit = (np.abs(denom) > 1e-12) & (t >= 0) & (t <= 1) & (u >= 0) & (u <= 1)
+        hit &= (arc_a >= 0) & (arc_a <= self.length_m[row]) & (arc_b >= 0) & (arc_b <= self.length_m[:, None, None])
+        hit[row] = False
+        arc_a = np.where(hit, arc_a, np.inf).reshape(self.num_paths, -1)
+        first = np.argmin(arc_a, axis=1)
+        rows = np.arange(self.num_paths)
+        out = np.column_stack((arc_a[rows, first], arc_b.reshape(self.num_paths, -1)[rows, first]))
+        out[~np.isfinite(out[:, 0])] = np.nan
+        cache[row] = out
+        return out
 
     def project(self, points_m: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Arc length and signed lateral offset (left positive) of point i on path i. Shapes (N, 2) -> (N,), (N,)."""

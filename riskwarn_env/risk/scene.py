@@ -60,7 +60,9 @@ class Vehicle:
             direction = np.array([np.cos(self.heading_rad), np.sin(self.heading_rad)])
             path = np.stack([pos, pos + direction])
         else:
-            path = np.array(self.path_m, dtype=float)
+            path = np.asarray(self.path_m, dtype=float)
+            if path.flags.writeable:  # read-only arrays are shared as they are (simulators cache lane polylines)
+                path = path.copy()
             if path.ndim != 2 or path.shape[1] != 2 or path.shape[0] < 2:
                 raise ConfigError(f"path_m must have shape (M >= 2, 2), got {path.shape}")
             if not np.all(np.isfinite(path)):
@@ -79,11 +81,14 @@ class Scene:
         ego: the ego vehicle.
         desired_speed_mps: the ego's desired speed (speed limit) [m/s], > 0.
         others: the other traffic participants.
+        path_set: optional prepared :class:`PathSet` of the vehicles' paths (ego first), for simulators
+            that reuse the same path arrays step after step; it must hold one path per vehicle.
     """
 
     ego: Vehicle
     desired_speed_mps: float
     others: tuple[Vehicle, ...] = ()
+    path_set: PathSet | None = dataclasses.field(default=None, repr=False)
 
     def __post_init__(self) -> None:
         """Validate types and values."""
@@ -94,6 +99,8 @@ class Scene:
             if not isinstance(v, Vehicle):
                 raise ConfigError(f"others[{i}] must be a Vehicle, got {type(v).__name__}")
         object.__setattr__(self, "others", others)
+        if self.path_set is not None and self.path_set.num_paths != 1 + len(others):
+            raise ConfigError(f"path_set holds {self.path_set.num_paths} paths for {1 + len(others)} vehicles")
         object.__setattr__(
             self,
             "desired_speed_mps",
@@ -108,7 +115,7 @@ class Scene:
     @cached_property
     def arrays(self) -> SceneArrays:
         """The scene as stacked arrays, computed once per scene (ego first)."""
-        return SceneArrays.from_vehicles(self.vehicles)
+        return SceneArrays.from_vehicles(self.vehicles, self.path_set)
 
 
 @dataclasses.dataclass(frozen=True, eq=False)
@@ -126,9 +133,9 @@ class SceneArrays:
     """Current signed lateral offset from the path (left positive) [m]."""
 
     @classmethod
-    def from_vehicles(cls, vehicles: tuple[Vehicle, ...]) -> SceneArrays:
+    def from_vehicles(cls, vehicles: tuple[Vehicle, ...], paths: PathSet | None = None) -> SceneArrays:
         """Stack the vehicles' states and project their positions onto their paths."""
-        paths = PathSet([v.path_m for v in vehicles])
+        paths = PathSet([v.path_m for v in vehicles]) if paths is None else paths
         position = np.array([v.position_m for v in vehicles])
         arc, lateral = paths.project(position)
         return cls(

@@ -1,0 +1,236 @@
+"""Shared machinery of the riskwarn environments on top of highway-env's ``AbstractEnv``.
+
+``step(action)``: ``action`` is the ego's longitudinal acceleration [m/s²], shape (1,), held for
+``simulation_frequency_hz / policy_frequency_hz`` frames; the ego steers along its route and never
+drives backwards. ``scene()`` returns the planner's :class:`~riskwarn_env.risk.Scene` of the current
+state, so a Risk Maps (or IDM) driver outside the env can choose the action.
+
+Reward (per step; every term is normalised so that its episode total is of order 1)::
+
+    reward_progress  = +progress_weight · Δs / (v_des · duration_s)       Δs: metres made along the route
+    reward_collision = −collision_penalty                                 on the step the ego crashes
+    reward_comfort   = −comfort_weight · (a / 3 m/s²)² · Δt / duration_s   a: mean acceleration of the step
+    reward_arrival   = +arrival_weight · (duration_s − t) / duration_s     on the step the goal is reached
+
+Termination: the ego crashed or reached the goal. Truncation: ``duration_s`` elapsed.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from typing import Any, ClassVar
+
+import numpy as np
+from highway_env.envs.common.abstract import AbstractEnv
+
+from riskwarn_env.envs.config import EnvConfig
+from riskwarn_env.envs.scene_builder import SceneBuilder
+from riskwarn_env.envs.spaces import AccelerationAction, EgoRelativeObservation
+from riskwarn_env.risk.paths import PathSet
+from riskwarn_env.risk.scene import Scene
+from riskwarn_env.validation import ConfigError
+
+__all__ = ["RESET_OPTIONS", "RiskWarnEnv"]
+
+RESET_OPTIONS = ("config", "scenario")
+"""Keys accepted in ``reset(options=...)``."""
+
+COMFORT_REFERENCE_MPS2 = 3.0
+
+
+class RiskWarnEnv(AbstractEnv):
+    """Base class: validated config, acceleration action, NumPy observation, reward, info, ``scene()``.
+
+    Subclasses set ``config_class`` and implement ``_create_scenario()``, which builds ``self.road``,
+    the ego (``self.vehicle``, an :class:`~riskwarn_env.envs.vehicles.EgoVehicle`) and the traffic from
+    ``self.scenario``, and sets ``self.desired_speed_mps`` and ``self.goal_arc_m``.
+    """
+
+    config_class: ClassVar[type[EnvConfig]] = EnvConfig
+    metadata: ClassVar[dict[str, Any]] = {"render_modes": ["human", "rgb_array"], "render_fps": 20}
+
+    def __init__(self, config: Mapping[str, Any] | None = None, render_mode: str | None = None) -> None:
+        if render_mode not in (None, *self.metadata["render_modes"]):
+            raise ConfigError(
+                f"render_mode={render_mode!r} is not allowed; choose one of {[None, *self.metadata['render_modes']]}"
+            )
+        self.env_config = self.config_class.from_dict(config)
+        self.metadata = dict(type(self).metadata)  # per instance: update_metadata() writes into it
+        self.scenario: dict[str, float] = {}
+        self._pinned_scenario: dict[str, Any] = {}
+        self.desired_speed_mps = 1.0
+        self.goal_arc_m = np.inf
+        self.last_acceleration_mps2 = 0.0
+        self._reward_terms = self._zero_reward_terms()
+        self._scene_key: tuple = ()
+        self._scene: Scene | None = None
+        super().__init__(config=None, render_mode=render_mode)
+
+    # -- configuration ---------------------------------------------------------------------------
+    @classmethod
+    def default_config(cls) -> dict:
+        """highway-env's config dict for the default :class:`EnvConfig` of this env."""
+        return cls._highway_config(cls.config_class(), render_mode=None)
+
+    @staticmethod
+    def _highway_config(cfg: EnvConfig, render_mode: str | None) -> dict:
+        """The only translation from our validated config to highway-env's dict."""
+        return {
+            "observation": {"type": "riskwarn"},  # placeholders: define_spaces() builds our own types
+            "action": {"type": "riskwarn"},
+            "simulation_frequency": cfg.simulation_frequency_hz,
+            "policy_frequency": cfg.policy_frequency_hz,
+            "duration": cfg.duration_s,
+            "screen_width": cfg.screen_width_px,
+            "screen_height": cfg.screen_height_px,
+            "centering_position": list(cfg.centering_position),
+            "scaling": cfg.scaling_px_per_m,
+            "show_trajectories": cfg.show_trajectories,
+            "render_agent": True,
+            "offscreen_rendering": render_mode != "human",
+            "manual_control": False,
+            "real_time_rendering": cfg.real_time_rendering,
+            "neighbour_vehicles_connected_lanes": False,
+        }
+
+    def configure(self, config: Mapping[str, Any] | None) -> None:
+        """Apply a partial update of :class:`EnvConfig` keys (validated; unknown keys raise)."""
+        if config:
+            self.env_config = self.env_config.updated(config)
+        self.config = self._highway_config(self.env_config, self.render_mode)
+
+    def update_metadata(self, video_real_time_ratio: int = 2) -> None:
+        """Set this instance's ``render_fps`` (highway-env writes it into the shared class dict)."""
+        frames = self.config["simulation_frequency"] if self._record_video_wrapper else self.config["policy_frequency"]
+        self.metadata["render_fps"] = video_real_time_ratio * frames
+
+    def define_spaces(self) -> None:
+        """The acceleration action and the bounded NumPy observation."""
+        cfg = self.env_config
+        self.action_type = AccelerationAction(self, *cfg.acceleration_range_mps2)
+        self.observation_type = EgoRelativeObservation(self, cfg.observed_vehicles)
+        self.action_space = self.action_type.space()
+        self.observation_space = self.observation_type.space()
+
+    # -- episode ---------------------------------------------------------------------------------
+    def reset(self, *, seed: int | None = None, options: Mapping[str, Any] | None = None):
+        """Draw a scenario from the seeded ranges; ``options={"scenario": {...}}`` pins parameters."""
+        options = dict(options or {})
+        unknown = sorted(set(options) - set(RESET_OPTIONS))
+        if unknown:
+            raise ConfigError(f"unknown reset option(s) {unknown}; valid: {list(RESET_OPTIONS)}")
+        pinned = options.get("scenario") or {}
+        if not isinstance(pinned, Mapping):
+            raise ConfigError(f"options['scenario'] must be a mapping, got {pinned!r}")
+        self._pinned_scenario = dict(pinned)
+        return super().reset(seed=seed, options={"config": options["config"]} if "config" in options else None)
+
+    def _reset(self) -> None:
+        self.scenario = self.env_config.draw_scenario(self.np_random, self._pinned_scenario)
+        self.last_acceleration_mps2 = 0.0
+        self._reward_terms = self._zero_reward_terms()
+        self._create_scenario()
+        self.scene_builder = SceneBuilder(self.road.network)
+        self._ego_path = PathSet([self.scene_builder.path(self.vehicle)])
+        self._scene_key = ()
+
+    def _create_scenario(self) -> None:
+        raise NotImplementedError
+
+    @property
+    def frame_dt_s(self) -> float:
+        """Simulation frame length [s]."""
+        return 1.0 / self.env_config.simulation_frequency_hz
+
+    def step(self, action: Any):
+        """Apply the ego acceleration [m/s²] for one policy step."""
+        a = np.asarray(action, dtype=np.float64)
+        if a.shape not in ((1,), ()) or not np.all(np.isfinite(a)):
+            raise ValueError(f"action must be one finite acceleration [m/s²] of shape (1,), got {action!r}")
+        a = a.reshape(1)
+        if self.road is None or self.vehicle is None:
+            raise RuntimeError("call reset() before step()")
+        ego = self.vehicle
+        dt = 1.0 / self.env_config.policy_frequency_hz
+        speed_before, arc_before = ego.speed, self.ego_arc_m()
+        self.time += dt
+        self._simulate(a)
+        self.last_acceleration_mps2 = (ego.speed - speed_before) / dt
+        progress_m = self.ego_arc_m() - arc_before
+        obs = self.observation_type.observe()
+        terminated = self._is_terminated()
+        truncated = (not terminated) and self._is_truncated()
+        self._reward_terms = self._compute_reward_terms(progress_m, dt)
+        reward = float(sum(self._reward_terms.values()))
+        info = self._info(obs)
+        if self.render_mode == "human":
+            self.render()
+        return obs, reward, terminated, truncated, info
+
+    # -- ego progress, reward, termination, info ------------------------------------------------
+    def ego_arc_m(self) -> float:
+        """Arc length of the ego along its route [m]."""
+        return float(self._ego_path.project(np.asarray(self.vehicle.position, dtype=float)[None])[0][0])
+
+    def distance_to_goal_m(self) -> float:
+        """Remaining distance to the goal along the route [m] (0 once reached)."""
+        return max(self.goal_arc_m - self.ego_arc_m(), 0.0)
+
+    def has_arrived(self) -> bool:
+        """The ego reached the goal."""
+        return self.distance_to_goal_m() <= 0.0
+
+    @staticmethod
+    def _zero_reward_terms() -> dict[str, float]:
+        return {"reward_progress": 0.0, "reward_collision": 0.0, "reward_comfort": 0.0, "reward_arrival": 0.0}
+
+    def _compute_reward_terms(self, progress_m: float, dt: float) -> dict[str, float]:
+        cfg = self.env_config
+        arrived = self.has_arrived() and not self.vehicle.crashed
+        return {
+            "reward_progress": cfg.progress_weight * progress_m / (self.desired_speed_mps * cfg.duration_s),
+            "reward_collision": -cfg.collision_penalty if self.vehicle.crashed else 0.0,
+            "reward_comfort": -cfg.comfort_weight
+            * (self.last_acceleration_mps2 / COMFORT_REFERENCE_MPS2) ** 2
+            * dt
+            / cfg.duration_s,
+            "reward_arrival": cfg.arrival_weight * max(cfg.duration_s - self.time, 0.0) / cfg.duration_s
+            if arrived
+            else 0.0,
+        }
+
+    def _reward(self, action: Any) -> float:
+        return float(sum(self._reward_terms.values()))
+
+    def _is_terminated(self) -> bool:
+        return bool(self.vehicle.crashed or self.has_arrived())
+
+    def _is_truncated(self) -> bool:
+        return bool(self.time >= self.env_config.duration_s - 1e-9)
+
+    def _info(self, obs: Any, action: Any = None) -> dict[str, Any]:
+        """Flat info with fixed Python types (see the README's info table)."""
+        ego = self.vehicle
+        info: dict[str, Any] = {
+            "speed": float(ego.speed),
+            "crashed": bool(ego.crashed),
+            "cost": float(ego.crashed),
+            "acceleration_mps2": float(self.last_acceleration_mps2),
+            "time_s": float(self.time),
+            "arrived": bool(self.has_arrived()),
+            "distance_to_goal_m": float(self.distance_to_goal_m()),
+            **{k: float(v) for k, v in self._reward_terms.items()},
+        }
+        info.update({f"scenario_{k}": float(v) for k, v in self.scenario.items()})
+        return info
+
+    # -- the planner's view ----------------------------------------------------------------------
+    def scene(self) -> Scene:
+        """The planner's scene of the current state (ego first); cached until the next step."""
+        key = (id(self.road), self.steps)
+        if key != self._scene_key or self._scene is None:
+            ego = self.vehicle
+            vehicles = [ego, *(v for v in self.road.vehicles if v is not ego)]
+            self._scene = self.scene_builder.build(vehicles, self.desired_speed_mps)
+            self._scene_key = key
+        return self._scene

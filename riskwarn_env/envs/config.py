@@ -1,0 +1,217 @@
+"""Validated configuration of the riskwarn environments and their seeded scenario families.
+
+Plain Python; no Gymnasium. ``gym.make(id, config={...})`` and ``reset(options={"config": {...}})``
+accept a plain dict of these keys (a partial update); unknown keys and bad values raise
+:class:`~riskwarn_env.validation.ConfigError` naming them.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from collections.abc import Mapping
+from typing import Any, ClassVar
+
+import numpy as np
+
+from riskwarn_env.validation import ConfigError, check_range, config_from_mapping
+
+__all__ = ["EnvConfig", "FollowingConfig", "IntersectionConfig", "ScenarioParameter"]
+
+
+@dataclasses.dataclass(frozen=True)
+class ScenarioParameter:
+    """One seeded scenario parameter: drawn uniformly from ``default_range`` unless configured or pinned."""
+
+    default_range: tuple[float, float]
+    limits: tuple[float, float]
+    """Hard limits for any configured range or pinned value."""
+    doc: str
+
+
+@dataclasses.dataclass(frozen=True, eq=False)
+class EnvConfig:
+    """Keys shared by every riskwarn environment (see each env's subclass for its scenario parameters)."""
+
+    SCENARIO_PARAMETERS: ClassVar[dict[str, ScenarioParameter]] = {}
+
+    simulation_frequency_hz: int = 20
+    """Simulation frames per second; an integer multiple of ``policy_frequency_hz``."""
+    policy_frequency_hz: int = 10
+    """Actions (env steps) per second."""
+    duration_s: float = 15.0
+    """Episode length before truncation [s]."""
+    acceleration_range_mps2: tuple[float, float] = (-6.0, 3.0)
+    """Bounds of the action (the ego's longitudinal acceleration) [m/s²]; covers the planner's fan."""
+    observed_vehicles: int = 3
+    """Other vehicles in the observation (nearest first; absent ones are zero rows)."""
+    progress_weight: float = 1.0
+    """Reward per step for driving at the desired speed along the route (scaled by the distance made)."""
+    collision_penalty: float = 10.0
+    """Reward −collision_penalty on the step the ego crashes."""
+    comfort_weight: float = 0.05
+    """Reward −comfort_weight·(a / 3 m/s²)² per step."""
+    arrival_weight: float = 1.0
+    """Reward +arrival_weight × (fraction of the duration left) on reaching the goal."""
+    scenario_ranges: Mapping[str, tuple[float, float]] = dataclasses.field(default_factory=dict)
+    """Ranges of the scenario parameters drawn at reset, as a partial update of the env's defaults."""
+    screen_width_px: int = 800
+    screen_height_px: int = 200
+    scaling_px_per_m: float = 5.5
+    centering_position: tuple[float, float] = (0.3, 0.5)
+    """Ego position on screen, as fractions of the width and height."""
+    show_trajectories: bool = False
+    real_time_rendering: bool = False
+
+    def __post_init__(self) -> None:
+        """Validate every key; raise :class:`ConfigError` naming the first bad one."""
+        set_ = object.__setattr__
+        for key in (
+            "simulation_frequency_hz",
+            "policy_frequency_hz",
+            "observed_vehicles",
+            "screen_width_px",
+            "screen_height_px",
+        ):
+            value = getattr(self, key)
+            if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 1:
+                raise ConfigError(f"{key}={value!r} must be a positive integer")
+            set_(self, key, int(value))
+        if self.simulation_frequency_hz % self.policy_frequency_hz:
+            raise ConfigError(
+                f"simulation_frequency_hz={self.simulation_frequency_hz} must be an integer multiple of "
+                f"policy_frequency_hz={self.policy_frequency_hz}"
+            )
+        set_(self, "duration_s", check_range("duration_s", self.duration_s, 0.0, 600.0, lo_open=True))
+        for key in ("progress_weight", "collision_penalty", "comfort_weight", "arrival_weight"):
+            set_(self, key, check_range(key, getattr(self, key), 0.0, None))
+        set_(self, "scaling_px_per_m", check_range("scaling_px_per_m", self.scaling_px_per_m, 0.0, None, lo_open=True))
+        set_(
+            self,
+            "acceleration_range_mps2",
+            self._pair("acceleration_range_mps2", self.acceleration_range_mps2, (-20.0, 20.0)),
+        )
+        lo, hi = self.acceleration_range_mps2
+        if not lo < 0.0 < hi:
+            raise ConfigError(f"acceleration_range_mps2={[lo, hi]} must contain 0 strictly inside")
+        set_(self, "centering_position", self._pair("centering_position", self.centering_position, (0.0, 1.0)))
+        for key in ("show_trajectories", "real_time_rendering"):
+            if not isinstance(getattr(self, key), bool):
+                raise ConfigError(f"{key}={getattr(self, key)!r} must be a bool")
+        set_(self, "scenario_ranges", self._scenario_ranges(self.scenario_ranges))
+
+    @staticmethod
+    def _pair(key: str, value: Any, limits: tuple[float, float]) -> tuple[float, float]:
+        try:
+            lo, hi = value
+        except (TypeError, ValueError):
+            raise ConfigError(f"{key}={value!r} must be a pair [low, high]") from None
+        lo = check_range(f"{key}[0]", lo, *limits)
+        hi = check_range(f"{key}[1]", hi, *limits)
+        if lo > hi:
+            raise ConfigError(f"{key}={[lo, hi]} has low > high")
+        return lo, hi
+
+    def _scenario_ranges(self, ranges: Mapping[str, Any]) -> dict[str, tuple[float, float]]:
+        params = self.SCENARIO_PARAMETERS
+        if not isinstance(ranges, Mapping):
+            raise ConfigError(f"scenario_ranges must be a mapping of parameter -> [low, high], got {ranges!r}")
+        unknown = sorted(set(ranges) - set(params))
+        if unknown:
+            raise ConfigError(f"unknown scenario parameter(s) {unknown}; valid: {sorted(params)}")
+        out = {}
+        for name, p in params.items():
+            out[name] = self._pair(f"scenario_ranges.{name}", ranges.get(name, p.default_range), p.limits)
+        return out
+
+    @classmethod
+    def from_dict(cls, mapping: Mapping[str, Any] | None = None) -> EnvConfig:
+        """Build from a mapping; unknown keys raise :class:`ConfigError` listing the valid ones."""
+        return config_from_mapping(cls, mapping)
+
+    def updated(self, changes: Mapping[str, Any] | None) -> EnvConfig:
+        """A copy with ``changes`` applied; ``scenario_ranges`` is merged key by key."""
+        changes = dict(changes or {})
+        current = dataclasses.asdict(self)
+        if "scenario_ranges" in changes:
+            if not isinstance(changes["scenario_ranges"], Mapping):
+                raise ConfigError(f"scenario_ranges must be a mapping, got {changes['scenario_ranges']!r}")
+            changes["scenario_ranges"] = {**current["scenario_ranges"], **changes["scenario_ranges"]}
+        unknown = sorted(set(changes) - set(current))
+        if unknown:
+            raise ConfigError(f"unknown {type(self).__name__} key(s) {unknown}; valid keys: {sorted(current)}")
+        return type(self).from_dict({**current, **changes})
+
+    def to_dict(self) -> dict[str, Any]:
+        """Plain, JSON-serialisable dict of all keys."""
+        d = dataclasses.asdict(self)
+        d["scenario_ranges"] = {k: list(v) for k, v in d["scenario_ranges"].items()}
+        return {k: list(v) if isinstance(v, tuple) else v for k, v in d.items()}
+
+    def draw_scenario(self, rng: np.random.Generator, pinned: Mapping[str, Any] | None = None) -> dict[str, float]:
+        """Draw every scenario parameter in a fixed order, then apply the ``pinned`` values.
+
+        All parameters are always drawn, so pinning one does not change the others of the same seed.
+        """
+        params = self.SCENARIO_PARAMETERS
+        pinned = dict(pinned or {})
+        unknown = sorted(set(pinned) - set(params))
+        if unknown:
+            raise ConfigError(f"unknown scenario parameter(s) {unknown}; valid: {sorted(params)}")
+        drawn = {name: float(rng.uniform(*self.scenario_ranges[name])) for name in params}
+        for name, value in pinned.items():
+            drawn[name] = check_range(f"scenario.{name}", value, *params[name].limits)
+        return drawn
+
+
+@dataclasses.dataclass(frozen=True, eq=False)
+class FollowingConfig(EnvConfig):
+    """Config of ``riskwarn/Following-v0``: ego behind a lead car that brakes for a cutting-in motorcycle."""
+
+    SCENARIO_PARAMETERS: ClassVar[dict[str, ScenarioParameter]] = {
+        "ego_speed_mps": ScenarioParameter((12.0, 18.0), (2.0, 35.0), "initial ego speed = its desired speed [m/s]"),
+        "lead_speed_delta_mps": ScenarioParameter((-1.0, 1.0), (-10.0, 10.0), "lead speed − ego speed [m/s]"),
+        "time_gap_s": ScenarioParameter((1.2, 2.2), (0.3, 6.0), "initial ego–lead bumper gap / ego speed [s]"),
+        "motorcycle_speed_delta_mps": ScenarioParameter(
+            (2.0, 5.0), (0.0, 15.0), "lead speed − motorcycle speed (the motorcycle is slower) [m/s]"
+        ),
+        "cutin_time_s": ScenarioParameter((0.5, 2.0), (0.0, 10.0), "time the motorcycle starts its lane change [s]"),
+        "cutin_gap_m": ScenarioParameter(
+            (3.0, 10.0), (0.5, 40.0), "lead–motorcycle bumper gap at the cut-in, beyond the lead's stopping need [m]"
+        ),
+        "lead_reaction_s": ScenarioParameter((0.3, 1.0), (0.0, 3.0), "lead's delay from cut-in start to braking [s]"),
+        "lead_deceleration_mps2": ScenarioParameter((3.0, 6.0), (0.5, 9.0), "lead's braking deceleration [m/s²]"),
+        "lead_undershoot_mps": ScenarioParameter(
+            (1.0, 4.0), (0.0, 15.0), "how far below the motorcycle's speed the lead brakes [m/s]"
+        ),
+    }
+
+    duration_s: float = 15.0
+
+
+@dataclasses.dataclass(frozen=True, eq=False)
+class IntersectionConfig(EnvConfig):
+    """Config of ``riskwarn/Intersection-v0``: ego crossing while two cars approach on the crossing road."""
+
+    SCENARIO_PARAMETERS: ClassVar[dict[str, ScenarioParameter]] = {
+        "ego_speed_mps": ScenarioParameter((8.0, 11.0), (2.0, 20.0), "initial ego speed [m/s]"),
+        "ego_desired_speed_mps": ScenarioParameter((12.0, 14.0), (2.0, 25.0), "ego's desired speed [m/s]"),
+        "ego_time_to_conflict_s": ScenarioParameter(
+            (3.5, 5.0), (1.0, 9.0), "ego's time to the first conflict point at constant speed [s]"
+        ),
+        "first_speed_mps": ScenarioParameter((8.0, 11.0), (2.0, 20.0), "speed of the first crossing car [m/s]"),
+        "first_offset_s": ScenarioParameter(
+            (0.0, 1.2), (-3.0, 5.0), "first car's arrival at its conflict point − the ego's (constant speed) [s]"
+        ),
+        "second_speed_mps": ScenarioParameter((8.0, 11.0), (2.0, 20.0), "speed of the second crossing car [m/s]"),
+        "second_gap_s": ScenarioParameter(
+            (0.6, 1.6), (0.0, 6.0), "second car's arrival at its conflict point − the first car's [s]"
+        ),
+        "first_from_west": ScenarioParameter(
+            (0.0, 1.0), (0.0, 1.0), "≥ 0.5: the first car comes from the west (left), else from the east"
+        ),
+    }
+
+    duration_s: float = 13.0
+    screen_width_px: int = 600
+    screen_height_px: int = 600
+    centering_position: tuple[float, float] = (0.5, 0.6)
