@@ -170,18 +170,18 @@ class FollowingConfig(EnvConfig):
     SCENARIO_PARAMETERS: ClassVar[dict[str, ScenarioParameter]] = {
         "ego_speed_mps": ScenarioParameter((12.0, 18.0), (2.0, 35.0), "initial ego speed = its desired speed [m/s]"),
         "lead_speed_delta_mps": ScenarioParameter((-1.0, 1.0), (-10.0, 10.0), "lead speed − ego speed [m/s]"),
-        "time_gap_s": ScenarioParameter((1.2, 2.2), (0.3, 6.0), "initial ego–lead bumper gap / ego speed [s]"),
+        "time_gap_s": ScenarioParameter((0.8, 1.3), (0.3, 6.0), "initial ego–lead bumper gap / ego speed [s]"),
         "motorcycle_speed_delta_mps": ScenarioParameter(
-            (2.0, 5.0), (0.0, 15.0), "lead speed − motorcycle speed (the motorcycle is slower) [m/s]"
+            (4.0, 7.0), (0.0, 15.0), "lead speed − motorcycle speed (the motorcycle is slower) [m/s]"
         ),
         "cutin_time_s": ScenarioParameter((0.5, 2.0), (0.0, 10.0), "time the motorcycle starts its lane change [s]"),
         "cutin_gap_m": ScenarioParameter(
             (3.0, 10.0), (0.5, 40.0), "lead–motorcycle bumper gap at the cut-in, beyond the lead's stopping need [m]"
         ),
         "lead_reaction_s": ScenarioParameter((0.3, 1.0), (0.0, 3.0), "lead's delay from cut-in start to braking [s]"),
-        "lead_deceleration_mps2": ScenarioParameter((3.0, 6.0), (0.5, 9.0), "lead's braking deceleration [m/s²]"),
+        "lead_deceleration_mps2": ScenarioParameter((3.0, 5.0), (0.5, 9.0), "lead's braking deceleration [m/s²]"),
         "lead_undershoot_mps": ScenarioParameter(
-            (1.0, 4.0), (0.0, 15.0), "how far below the motorcycle's speed the lead brakes [m/s]"
+            (3.0, 6.0), (0.0, 15.0), "how far below the motorcycle's speed the lead brakes [m/s]"
         ),
     }
 
@@ -194,13 +194,15 @@ class IntersectionConfig(EnvConfig):
 
     SCENARIO_PARAMETERS: ClassVar[dict[str, ScenarioParameter]] = {
         "ego_speed_mps": ScenarioParameter((8.0, 11.0), (2.0, 20.0), "initial ego speed [m/s]"),
-        "ego_desired_speed_mps": ScenarioParameter((12.0, 14.0), (2.0, 25.0), "ego's desired speed [m/s]"),
+        "ego_speed_headroom_mps": ScenarioParameter(
+            (2.5, 3.5), (0.0, 15.0), "ego's desired speed − its initial speed [m/s]"
+        ),
         "ego_time_to_conflict_s": ScenarioParameter(
             (3.5, 5.0), (1.0, 9.0), "ego's time to the first conflict point at constant speed [s]"
         ),
         "first_speed_mps": ScenarioParameter((8.0, 11.0), (2.0, 20.0), "speed of the first crossing car [m/s]"),
         "first_offset_s": ScenarioParameter(
-            (0.0, 1.2), (-3.0, 5.0), "first car's arrival at its conflict point − the ego's (constant speed) [s]"
+            (0.4, 0.65), (-3.0, 5.0), "first car's arrival at its conflict point − the ego's (constant speed) [s]"
         ),
         "second_speed_mps": ScenarioParameter((8.0, 11.0), (2.0, 20.0), "speed of the second crossing car [m/s]"),
         "second_gap_s": ScenarioParameter(

@@ -94,7 +94,7 @@ class IntersectionCrossingEnv(RiskWarnEnv, IntersectionEnv):
         self.vehicle = ego
         self.crossing_cars = dict(zip((first, second), cars, strict=True))
         self.conflict_arcs_m = {name: conflict[name] for name in (first, second)}
-        self.desired_speed_mps = p["ego_desired_speed_mps"]
+        self.desired_speed_mps = v_ego + p["ego_speed_headroom_mps"]
         self.goal_arc_m = max(c[0] for c in conflict.values()) + CLEARANCE_M
         self._route_paths = {name: PathSet([paths[name]]) for name in ("west", "east")}
 
