@@ -32,9 +32,21 @@ def test_console_script_is_installed():
 
 
 def test_risk_package_imports_neither_gymnasium_nor_highway_env():
+    """The risk model is plain NumPy: no module of riskwarn_env.risk imports gymnasium or highway-env, and
+    importing it (which registers the env ids, so gymnasium is loaded) does not load highway-env."""
+    import ast
+    from pathlib import Path
+
+    import riskwarn_env.risk
+
+    for path in Path(riskwarn_env.risk.__file__).parent.glob("*.py"):
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, (ast.Import, ast.ImportFrom)):
+                names = [a.name for a in node.names] if isinstance(node, ast.Import) else [node.module or ""]
+                assert not any(n.split(".")[0] in {"gymnasium", "highway_env", "pandas"} for n in names), path
     code = (
-        "import sys, riskwarn_env.risk, riskwarn_env.risk.risk_map; "
-        "print(sorted(m for m in ('gymnasium', 'highway_env', 'matplotlib', 'pandas') if m in sys.modules))"
+        "import sys, riskwarn_env.risk, riskwarn_env.risk.risk_map, riskwarn_env.drivers; "
+        "print(sorted(m for m in ('highway_env', 'matplotlib', 'pandas', 'pygame') if m in sys.modules))"
     )
     result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert result.stdout.strip() == "[]"

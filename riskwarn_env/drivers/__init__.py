@@ -4,8 +4,8 @@
 an episode.
 """
 
-from riskwarn_env.drivers.base import Driver, as_action
+from riskwarn_env.drivers.base import Driver
 from riskwarn_env.drivers.idm import IDMDriver
 from riskwarn_env.drivers.risk_maps import DRIVER_TYPES, RISK_FACTOR_RANGE, RiskMapsDriver, risk_factor_of
 
-__all__ = ["DRIVER_TYPES", "RISK_FACTOR_RANGE", "Driver", "IDMDriver", "RiskMapsDriver", "as_action", "risk_factor_of"]
+__all__ = ["DRIVER_TYPES", "RISK_FACTOR_RANGE", "Driver", "IDMDriver", "RiskMapsDriver", "risk_factor_of"]

@@ -8,20 +8,18 @@ import numpy as np
 
 from riskwarn_env.risk.scene import Scene
 
-__all__ = ["Driver", "as_action"]
+__all__ = ["Driver"]
 
 
 @runtime_checkable
 class Driver(Protocol):
-    """Anything with ``reset(seed=None)`` and ``act(scene) -> np.ndarray`` of shape (1,) [m/s²]."""
+    """Anything with ``reset(seed=None)`` and ``act(scene) -> np.ndarray``: the env action, shape (1,).
+
+    Drivers also expose ``last_acceleration_mps2``, the acceleration they asked for.
+    """
 
     def reset(self, seed: int | None = None) -> None:
         """Start a new episode."""
 
     def act(self, scene: Scene) -> np.ndarray:
-        """The ego's longitudinal acceleration [m/s²] for this step, shape (1,), float32."""
-
-
-def as_action(acceleration_mps2: float) -> np.ndarray:
-    """An acceleration as the envs' action array."""
-    return np.array([acceleration_mps2], dtype=np.float32)
+        """The env action for this step: the normalised acceleration, shape (1,), float32."""

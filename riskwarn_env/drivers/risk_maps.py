@@ -6,7 +6,7 @@ from typing import Any
 
 import numpy as np
 
-from riskwarn_env.drivers.base import as_action
+from riskwarn_env.action_mapping import DEFAULT_ACCELERATION_RANGE_MPS2, acceleration_to_action
 from riskwarn_env.risk.config import RiskMapsConfig
 from riskwarn_env.risk.planner import Plan, RiskMapsPlanner
 from riskwarn_env.risk.scene import Scene
@@ -24,19 +24,22 @@ class RiskMapsDriver:
     """A simulated driver that is a Risk Maps planner with risk factor α (paper Sect. IV).
 
     Each step it plans on the scene and applies the first step of the chosen behaviour: its
-    acceleration, reduced when the behaviour reaches its target speed within the step.
+    acceleration, reduced when the behaviour reaches its target speed within the step, returned as
+    the env action (normalised over ``acceleration_range_mps2``, see :mod:`riskwarn_env.action_mapping`).
 
     Args:
         risk_factor: α in [0.04, 1]: 1.0 defensive, 0.5 normal, 0.04 confident.
         step_s: the env's policy step [s], for the reduction near the target speed.
+        acceleration_range_mps2: the env's ``acceleration_range_mps2``.
         config: a :class:`~riskwarn_env.risk.RiskMapsConfig` or a mapping of its fields.
         **planner_config: fields overriding ``config``.
 
     Example:
         >>> from riskwarn_env.risk.demo_scenes import crossing_scene
         >>> driver = RiskMapsDriver(risk_factor=1.0)
-        >>> float(driver.act(crossing_scene())[0]) < 0.0  # the defensive driver brakes
-        True
+        >>> action = driver.act(crossing_scene())
+        >>> driver.last_acceleration_mps2  # the defensive driver brakes
+        -3.5
     """
 
     def __init__(
@@ -44,13 +47,16 @@ class RiskMapsDriver:
         risk_factor: float,
         *,
         step_s: float = 0.1,
+        acceleration_range_mps2: tuple[float, float] = DEFAULT_ACCELERATION_RANGE_MPS2,
         config: RiskMapsConfig | dict[str, Any] | None = None,
         **planner_config: Any,
     ) -> None:
         self.risk_factor = check_range("risk_factor", risk_factor, *RISK_FACTOR_RANGE)
         self.step_s = check_range("step_s", step_s, 0.0, None, lo_open=True)
+        self.acceleration_range_mps2 = acceleration_range_mps2
         self.planner = RiskMapsPlanner(config, **planner_config)
         self.last_plan: Plan | None = None
+        self.last_acceleration_mps2 = 0.0
 
     def __repr__(self) -> str:
         """Show the risk factor."""
@@ -59,9 +65,10 @@ class RiskMapsDriver:
     def reset(self, seed: int | None = None) -> None:
         """Forget the last plan (the planner is deterministic)."""
         self.last_plan = None
+        self.last_acceleration_mps2 = 0.0
 
     def act(self, scene: Scene) -> np.ndarray:
-        """Plan on ``scene`` and return the acceleration [m/s²] for the next step, shape (1,)."""
+        """Plan on ``scene`` and return the env action for the next step, shape (1,)."""
         plan = self.planner.plan(scene, self.risk_factor)
         self.last_plan = plan
         h = int(plan.best_index[0])
@@ -69,7 +76,8 @@ class RiskMapsDriver:
         ramp = float(plan.ramp_duration_s[h])
         if ramp < self.step_s:  # reach the target speed exactly instead of overshooting it
             a *= ramp / self.step_s
-        return as_action(a)
+        self.last_acceleration_mps2 = a
+        return acceleration_to_action(a, self.acceleration_range_mps2)
 
 
 def risk_factor_of(driver_type: str) -> float:

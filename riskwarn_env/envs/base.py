@@ -1,6 +1,7 @@
 """Shared machinery of the riskwarn environments on top of highway-env's ``AbstractEnv``.
 
-``step(action)``: ``action`` is the ego's longitudinal acceleration [m/s²], shape (1,), held for
+``step(action)``: ``action`` is the ego's longitudinal acceleration normalised to [−1, 1] over
+``acceleration_range_mps2`` (see :mod:`riskwarn_env.envs.spaces`), shape (1,), held for
 ``simulation_frequency_hz / policy_frequency_hz`` frames; the ego steers along its route and never
 drives backwards. ``scene()`` returns the planner's :class:`~riskwarn_env.risk.Scene` of the current
 state, so a Risk Maps (or IDM) driver outside the env can choose the action.
@@ -107,7 +108,7 @@ class RiskWarnEnv(AbstractEnv):
     def define_spaces(self) -> None:
         """The acceleration action and the bounded NumPy observation."""
         cfg = self.env_config
-        self.action_type = AccelerationAction(self, *cfg.acceleration_range_mps2)
+        self.action_type = AccelerationAction(self, cfg.acceleration_range_mps2)
         self.observation_type = EgoRelativeObservation(self, cfg.observed_vehicles)
         self.action_space = self.action_type.space()
         self.observation_space = self.observation_type.space()
@@ -143,10 +144,10 @@ class RiskWarnEnv(AbstractEnv):
         return 1.0 / self.env_config.simulation_frequency_hz
 
     def step(self, action: Any):
-        """Apply the ego acceleration [m/s²] for one policy step."""
+        """Apply the (normalised) ego acceleration for one policy step."""
         a = np.asarray(action, dtype=np.float64)
         if a.shape not in ((1,), ()) or not np.all(np.isfinite(a)):
-            raise ValueError(f"action must be one finite acceleration [m/s²] of shape (1,), got {action!r}")
+            raise ValueError(f"action must be one finite number of shape (1,) in [-1, 1], got {action!r}")
         a = a.reshape(1)
         if self.road is None or self.vehicle is None:
             raise RuntimeError("call reset() before step()")

@@ -13,6 +13,7 @@ from typing import Any, ClassVar
 
 import numpy as np
 
+from riskwarn_env.action_mapping import DEFAULT_ACCELERATION_RANGE_MPS2
 from riskwarn_env.validation import ConfigError, check_range, config_from_mapping
 
 __all__ = ["EnvConfig", "FollowingConfig", "IntersectionConfig", "ScenarioParameter"]
@@ -40,8 +41,8 @@ class EnvConfig:
     """Actions (env steps) per second."""
     duration_s: float = 15.0
     """Episode length before truncation [s]."""
-    acceleration_range_mps2: tuple[float, float] = (-6.0, 3.0)
-    """Bounds of the action (the ego's longitudinal acceleration) [m/s²]; covers the planner's fan."""
+    acceleration_range_mps2: tuple[float, float] = DEFAULT_ACCELERATION_RANGE_MPS2
+    """The ego accelerations [m/s²] that the actions −1 and +1 apply; covers the planner's fan."""
     observed_vehicles: int = 3
     """Other vehicles in the observation (nearest first; absent ones are zero rows)."""
     progress_weight: float = 1.0
@@ -217,3 +218,4 @@ class IntersectionConfig(EnvConfig):
     screen_width_px: int = 600
     screen_height_px: int = 600
     centering_position: tuple[float, float] = (0.5, 0.6)
+    scaling_px_per_m: float = 7.0

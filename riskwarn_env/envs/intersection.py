@@ -1,6 +1,7 @@
-"""``riskwarn/Intersection-v0``: the ego crosses an unsignalised four-way intersection while two cars
-approach on the crossing road at about the same time.
+"""``riskwarn/Intersection-v0``: the ego crosses while two cars approach on the crossing road.
 
+The ego crosses an unsignalised four-way intersection; two cars approach on the crossing road at
+about the same time.
 highway-env's intersection road network (``IntersectionEnv._make_road``) on a plain ``Road``: no
 right-of-way regulation, so nobody is made to yield — the crossing cars (red) keep their speed and the
 ego's driver decides whether to brake and cross second or to accelerate and cross first. The ego (green)

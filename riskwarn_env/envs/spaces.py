@@ -1,5 +1,12 @@
 """Action and observation types of the riskwarn environments (NumPy only, no pandas in the step path).
 
+Action: the ego's longitudinal acceleration, normalised linearly to a ``Box(-1, 1, (1,))`` over the
+configured ``acceleration_range_mps2`` (default −6…+3 m/s², the planner's fan): −1 is the strongest
+braking, +1 the strongest acceleration, and :func:`acceleration_to_action` maps an acceleration in
+m/s² to the action (:mod:`riskwarn_env.action_mapping`). ``gymnasium.wrappers.RescaleAction(env,
+low, high)`` with the same range turns the action into m/s² exactly. Actions outside [−1, 1] are
+clipped (as highway-env does).
+
 Observation: a float32 vector with real bounds. First the ego::
 
     0 ego_speed_mps            [0, 40]
@@ -23,6 +30,8 @@ import numpy as np
 from gymnasium import spaces
 from highway_env.envs.common.action import ActionType
 from highway_env.envs.common.observation import ObservationType
+
+from riskwarn_env.action_mapping import action_to_acceleration
 
 if TYPE_CHECKING:
     from riskwarn_env.envs.base import RiskWarnEnv
@@ -48,15 +57,15 @@ OBSERVATION_FEATURES = {"ego": EGO_FEATURES, "other": OTHER_FEATURES}
 
 
 class AccelerationAction(ActionType):
-    """The ego's longitudinal acceleration [m/s²] as a ``Box(low, high, (1,))``."""
+    """The ego's longitudinal acceleration, normalised to ``Box(-1, 1, (1,))`` over a range in m/s²."""
 
-    def __init__(self, env: RiskWarnEnv, low_mps2: float, high_mps2: float) -> None:
+    def __init__(self, env: RiskWarnEnv, acceleration_range_mps2: tuple[float, float]) -> None:
         super().__init__(env)
-        self.low, self.high = float(low_mps2), float(high_mps2)
+        self.acceleration_range_mps2 = acceleration_range_mps2
 
     def space(self) -> spaces.Box:
-        """``Box([low], [high])`` in m/s²."""
-        return spaces.Box(np.float32(self.low), np.float32(self.high), shape=(1,), dtype=np.float32)
+        """``Box(-1, 1, (1,))``."""
+        return spaces.Box(-1.0, 1.0, shape=(1,), dtype=np.float32)
 
     @property
     def vehicle_class(self) -> type:
@@ -66,8 +75,10 @@ class AccelerationAction(ActionType):
         return EgoVehicle
 
     def act(self, action: np.ndarray) -> None:
-        """Hold the (clipped) acceleration on the ego for the coming step."""
-        self.controlled_vehicle.commanded_acceleration_mps2 = float(np.clip(action[0], self.low, self.high))
+        """Hold the acceleration of ``action`` on the ego for the coming step."""
+        self.controlled_vehicle.commanded_acceleration_mps2 = action_to_acceleration(
+            action, self.acceleration_range_mps2
+        )
 
 
 class EgoRelativeObservation(ObservationType):
