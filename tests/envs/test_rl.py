@@ -6,6 +6,8 @@ import pytest
 from stable_baselines3 import PPO
 from stable_baselines3.common.env_util import make_vec_env
 
+import riskwarn_env  # noqa: F401  (registers the ids)
+
 
 @pytest.mark.parametrize("env_id", ["riskwarn/Following-v0", "riskwarn/Intersection-v0"])
 def test_ppo_trains_a_few_steps_and_drives_an_episode(env_id):
