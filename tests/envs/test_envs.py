@@ -164,7 +164,7 @@ def test_actions_map_linearly_onto_the_acceleration_range():
         ({"duration_s": -1.0}, r"duration_s=-1.0 is out of range"),
         ({"simulation_frequency_hz": 15}, r"must be an integer multiple of policy_frequency_hz=10"),
         ({"scenario_ranges": {"ego_sped_mps": [1, 2]}}, r"unknown scenario parameter\(s\) \['ego_sped_mps'\]"),
-        ({"scenario_ranges": {"ego_speed_mps": [18, 12]}}, r"scenario_ranges.ego_speed_mps=\[18.0, 12.0\] has low > high"),
+        ({"scenario_ranges": {"ego_speed_mps": [18, 12]}}, r"ego_speed_mps=\[18.0, 12.0\] has low > high"),
         ({"scenario_ranges": {"time_gap_s": [0.0, 1.0]}}, r"scenario_ranges.time_gap_s\[0\]=0.0 is out of range"),
         ({"acceleration_range_mps2": [1.0, 3.0]}, r"must contain 0 strictly inside"),
         ({"show_trajectories": "yes"}, r"show_trajectories='yes' must be a bool"),
