@@ -13,8 +13,16 @@ from riskwarn_env.drivers import RiskMapsDriver
 
 ENV_IDS = sorted(eid for eid, spec in gym.registry.items() if str(spec.entry_point).startswith("riskwarn_env."))
 INFO_TYPES = {
-    "speed": float, "crashed": bool, "cost": float, "acceleration_mps2": float, "time_s": float, "arrived": bool,
-    "distance_to_goal_m": float, "reward_progress": float, "reward_collision": float, "reward_comfort": float,
+    "speed": float,
+    "crashed": bool,
+    "cost": float,
+    "acceleration_mps2": float,
+    "time_s": float,
+    "arrived": bool,
+    "distance_to_goal_m": float,
+    "reward_progress": float,
+    "reward_collision": float,
+    "reward_comfort": float,
     "reward_arrival": float,
 }
 

@@ -81,8 +81,15 @@ def test_defensive_driver_keeps_a_larger_gap_than_the_confident():
 def test_idm_driver_stops_behind_a_stopped_car_without_collision():
     stop = {"lead_undershoot_mps": 15.0, "lead_deceleration_mps2": 4.0}  # the lead brakes to a standstill
     speeds = []
-    info = drive("riskwarn/Following-v0", IDMDriver(), 0, stop, on_step=lambda u, i: speeds.append(
-        (u.lead.speed, u.vehicle.speed, u.lead.position[0] - u.vehicle.position[0] - 5.0)))
+    info = drive(
+        "riskwarn/Following-v0",
+        IDMDriver(),
+        0,
+        stop,
+        on_step=lambda u, i: speeds.append(
+            (u.lead.speed, u.vehicle.speed, u.lead.position[0] - u.vehicle.position[0] - 5.0)
+        ),
+    )
     lead_speed, ego_speed, gap = speeds[-1]
     assert not info["crashed"]
     assert lead_speed == pytest.approx(0.0, abs=1e-6) and ego_speed < 0.2 and gap > 1.0
