@@ -12,6 +12,7 @@ from __future__ import annotations
 import numpy as np
 
 from riskwarn_env.action_mapping import DEFAULT_ACCELERATION_RANGE_MPS2, acceleration_to_action
+from riskwarn_env.risk.interactions import interactions
 from riskwarn_env.risk.scene import Scene
 from riskwarn_env.validation import check_range
 
@@ -96,42 +97,27 @@ class IDMDriver:
         """Bumper gap [m] and speed [m/s] of what the ego must follow (a free road gives a huge gap)."""
         if not scene.others:
             return _FREE_GAP_M, scene.ego.speed_mps
-        arr = scene.arrays
-        ego_len, ego_wid = arr.length_m[0], arr.width_m[0]
-        others_pos = np.array([o.position_m for o in scene.others])
-        arc, lateral = arr.paths.project_onto(0, others_pos)
-        ego_arc = arr.arc_m[0]
-        length, width, speed = arr.length_m[1:], arr.width_m[1:], arr.speed_mps[1:]
-        heading = np.array([o.heading_rad for o in scene.others])
-        _, _, cos_e, sin_e = arr.paths.lookup(np.zeros(len(arc), dtype=np.intp), arc[:, None])
-        along = speed * (np.cos(heading) * cos_e[:, 0] + np.sin(heading) * sin_e[:, 0])
-
-        # Vehicles inside the corridor ahead.
-        gap = arc - ego_arc - 0.5 * (ego_len + length)
-        inside = (np.abs(lateral - arr.lateral_m[0]) < 0.5 * (ego_wid + width) + self.corridor_margin_m) & (
-            arc > ego_arc
-        )
-        gaps = np.where(inside, gap, np.inf)
-        leads = np.where(inside, np.maximum(along, 0.0), 0.0)
-
+        inter = interactions(scene, self.corridor_margin_m)
+        gaps = inter.gap_ahead_m
+        leads = np.maximum(inter.speed_along_mps, 0.0)
         # Conflict points of crossing paths: a standing obstacle unless the ego clears them in time.
-        crossing = arr.paths.crossings(0)[1:]  # (N, 2): arc on the ego path, arc on the other's path
-        ego_c, other_c = crossing[:, 0], crossing[:, 1]
-        has = np.isfinite(ego_c)
         with np.errstate(invalid="ignore"):
-            other_to_c = other_c - arr.arc_m[1:]
-            ego_to_c = ego_c - ego_arc
-            other_passed = other_to_c < -(0.5 * length + 0.5 * ego_wid + 1.0)
-            ego_in = ego_to_c < 0.5 * (width + ego_len)
-            t_other_in = np.where(
-                speed > 0.1, (other_to_c - 0.5 * length - 0.5 * ego_wid) / np.maximum(speed, 0.1), np.inf
+            enter_other, _ = inter.other_occupancy_s(scene.arrays.speed_mps[1:])
+            other_passed = inter.other_to_conflict_m < -(inter.other_clearance_m + 1.0)
+            ego_in = inter.ego_to_conflict_m < inter.ego_clearance_m
+            ego_out_s = self._travel_time(
+                scene.ego.speed_mps, scene.desired_speed_mps, inter.ego_to_conflict_m + inter.ego_clearance_m + 1.0
             )
-            t_ego_out = self._travel_time(
-                scene.ego.speed_mps, scene.desired_speed_mps, ego_to_c + 0.5 * (ego_len + width) + 1.0
+            blocked = (
+                np.isfinite(inter.ego_to_conflict_m)
+                & ~other_passed
+                & ~ego_in
+                & (ego_out_s + self.time_margin_s > enter_other)
             )
-            blocked = has & ~other_passed & ~ego_in & (t_ego_out + self.time_margin_s > t_other_in)
-        gaps = np.where(blocked, np.minimum(gaps, ego_to_c - 0.5 * (ego_len + width) - 1.0), gaps)
-        leads = np.where(blocked & (gaps == ego_to_c - 0.5 * (ego_len + width) - 1.0), 0.0, leads)
+        stop_gap = inter.ego_to_conflict_m - inter.ego_clearance_m - 1.0
+        use_stop = blocked & (stop_gap < gaps)
+        gaps = np.where(use_stop, stop_gap, gaps)
+        leads = np.where(use_stop, 0.0, leads)
         k = int(np.argmin(gaps))
         if not np.isfinite(gaps[k]):
             return _FREE_GAP_M, scene.ego.speed_mps

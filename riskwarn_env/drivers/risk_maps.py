@@ -71,11 +71,7 @@ class RiskMapsDriver:
         """Plan on ``scene`` and return the env action for the next step, shape (1,)."""
         plan = self.planner.plan(scene, self.risk_factor)
         self.last_plan = plan
-        h = int(plan.best_index[0])
-        a = float(plan.accelerations_mps2[h])
-        ramp = float(plan.ramp_duration_s[h])
-        if ramp < self.step_s:  # reach the target speed exactly instead of overshooting it
-            a *= ramp / self.step_s
+        a = float(plan.first_step_acceleration_mps2(self.step_s)[0])
         self.last_acceleration_mps2 = a
         return acceleration_to_action(a, self.acceleration_range_mps2)
 

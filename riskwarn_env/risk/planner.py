@@ -70,6 +70,15 @@ class Plan:
         """(A,) risk of keeping the current speed, the basis of the warning signal (paper)."""
         return self.risk[:, self.constant_velocity_index]
 
+    def first_step_acceleration_mps2(self, step_s: float) -> np.ndarray:
+        """(A,) mean acceleration of the chosen behaviour over the first ``step_s`` seconds [m/s²].
+
+        This is what a driver applying the plan for one step does: the behaviour's acceleration,
+        reduced when the behaviour reaches its target speed within the step.
+        """
+        h = self.best_index
+        return self.accelerations_mps2[h] * np.minimum(self.ramp_duration_s[h] / step_s, 1.0)
+
     @property
     def planned_speed_mps(self) -> np.ndarray:
         """(A, K) speed profile of the chosen behaviour [m/s]."""
