@@ -1,0 +1,107 @@
+"""Configuration of the warning systems (plain Python; no Gymnasium)."""
+
+from __future__ import annotations
+
+import dataclasses
+from collections.abc import Mapping
+from typing import Any
+
+import numpy as np
+
+from riskwarn_env.drivers.risk_maps import RISK_FACTOR_RANGE
+from riskwarn_env.validation import ConfigError, check_choice, check_finite_sequence, check_range, config_from_mapping
+
+__all__ = ["ESTIMATORS", "WarningConfig", "check_driver_risk_factor"]
+
+ESTIMATORS = ("linear", "sigmoid", "posterior")
+"""``linear``: the paper's eq. 1; ``sigmoid``: the paper's sigmoid interpolation; ``posterior``: a grid
+posterior over α from the match of every grid plan with the applied accelerations (beyond the paper)."""
+
+
+def check_driver_risk_factor(value: Any, key: str = "driver_risk_factor") -> float:
+    """A driver's risk factor: a number in [0.04, 1] (the paper's confident … defensive)."""
+    return check_range(key, value, *RISK_FACTOR_RANGE)
+
+
+@dataclasses.dataclass(frozen=True)
+class WarningConfig:
+    """Parameters of the estimator and the three warning systems; paper values marked [paper]."""
+
+    threshold: float = 1e-3
+    """Warning threshold R_thr on W = w·R [paper]."""
+    risk_factor_defensive: float = 1.0
+    """α_def [paper]."""
+    risk_factor_normal: float = 0.5
+    """α_norm: the baseline's risk factor and the estimate of undetermined steps [paper]."""
+    risk_factor_confident: float = 0.04
+    """α_conf [paper]."""
+    weight_defensive: float = 4.0
+    """w_def [paper]."""
+    weight_normal: float = 1.0
+    """w_norm: also the baseline's weight [paper]."""
+    weight_confident: float = 0.01
+    """w_conf [paper]."""
+    estimator: str = "linear"
+    """One of :data:`ESTIMATORS`."""
+    undetermined_tolerance_mps2: float = 0.25
+    """Plans closer than this (defensive vs confident, or across the posterior grid) leave α undetermined."""
+    sigmoid_steepness: float = 8.0
+    """Steepness k of the sigmoid interpolation (larger: closer to a step at the midpoint)."""
+    posterior_grid: tuple[float, ...] = (0.04, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 1.0)
+    """Risk factors the posterior estimator plans for every step."""
+    posterior_sigma_mps2: float = 0.3
+    """Standard deviation of the applied acceleration around a grid plan's in the posterior's likelihood."""
+    ttc_threshold_s: float = 2.1
+    """TTC baseline: warn below this time-to-collision (NHTSA lead-vehicle-stopped alert time)."""
+    ttc_cap_s: float = 10.0
+    """Reported TTC is capped here (finite, for vector envs and observations)."""
+    step_s: float = 0.1
+    """The env's policy step [s]: plans are compared over their first step."""
+
+    def __post_init__(self) -> None:
+        """Validate every key."""
+        set_ = object.__setattr__
+        set_(self, "threshold", check_range("threshold", self.threshold, 0.0, 1.0, lo_open=True))
+        for key in ("risk_factor_defensive", "risk_factor_normal", "risk_factor_confident"):
+            set_(self, key, check_driver_risk_factor(getattr(self, key), key))
+        if not self.risk_factor_confident < self.risk_factor_normal < self.risk_factor_defensive:
+            raise ConfigError(
+                "risk factors must satisfy risk_factor_confident < risk_factor_normal < risk_factor_defensive, got "
+                f"{self.risk_factor_confident}, {self.risk_factor_normal}, {self.risk_factor_defensive}"
+            )
+        for key in ("weight_defensive", "weight_normal", "weight_confident"):
+            set_(self, key, check_range(key, getattr(self, key), 0.0, None, lo_open=True))
+        check_choice("estimator", self.estimator, ESTIMATORS)
+        for key in ("undetermined_tolerance_mps2",):
+            set_(self, key, check_range(key, getattr(self, key), 0.0, None))
+        for key in ("sigmoid_steepness", "posterior_sigma_mps2", "ttc_cap_s", "step_s"):
+            set_(self, key, check_range(key, getattr(self, key), 0.0, None, lo_open=True))
+        set_(self, "ttc_threshold_s", check_range("ttc_threshold_s", self.ttc_threshold_s, 0.0, self.ttc_cap_s))
+        grid = check_finite_sequence("posterior_grid", self.posterior_grid, min_length=2)
+        for i, a in enumerate(grid):
+            check_driver_risk_factor(a, f"posterior_grid[{i}]")
+        if list(grid) != sorted(set(grid)):
+            raise ConfigError(f"posterior_grid={list(grid)} must be strictly increasing")
+        set_(self, "posterior_grid", grid)
+
+    @classmethod
+    def from_dict(cls, mapping: Mapping[str, Any] | None = None) -> WarningConfig:
+        """Build from a mapping; unknown keys raise :class:`ConfigError` listing the valid ones."""
+        return config_from_mapping(cls, mapping)
+
+    def to_dict(self) -> dict[str, Any]:
+        """Plain, JSON-serialisable dict."""
+        return {k: list(v) if isinstance(v, tuple) else v for k, v in dataclasses.asdict(self).items()}
+
+    def weight(self, risk_factor: float | np.ndarray) -> float | np.ndarray:
+        """Risk weight w(α): piecewise linear through (α_conf, w_conf), (α_norm, w_norm), (α_def, w_def) [paper].
+
+        Example:
+            >>> w = WarningConfig()
+            >>> [round(float(w.weight(a)), 4) for a in (0.04, 0.27, 0.5, 0.75, 1.0)]
+            [0.01, 0.505, 1.0, 2.5, 4.0]
+        """
+        xs = (self.risk_factor_confident, self.risk_factor_normal, self.risk_factor_defensive)
+        ys = (self.weight_confident, self.weight_normal, self.weight_defensive)
+        out = np.interp(risk_factor, xs, ys)
+        return float(out) if np.ndim(out) == 0 else out

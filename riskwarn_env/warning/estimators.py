@@ -1,0 +1,221 @@
+"""Risk-factor estimators (paper Sect. II) and a better one, plus the driver profile they update.
+
+An estimator is the algorithm; the :class:`DriverProfile` is the state it accumulates over steps and
+episodes (the paper's "record the user's driving several times, then personalize"). Plain NumPy.
+
+Each step, the warning system plans on the scene with the estimator's risk factors
+(``estimator.risk_factors``); after the driver acted, ``estimator.update(profile, planned, applied)``
+turns the planned first-step accelerations and the applied one into a :class:`StepEstimate`.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from riskwarn_env.validation import ConfigError
+from riskwarn_env.warning.config import WarningConfig, check_driver_risk_factor
+
+__all__ = ["DriverProfile", "InterpolationEstimator", "PosteriorEstimator", "StepEstimate", "make_estimator"]
+
+
+@dataclasses.dataclass(frozen=True)
+class StepEstimate:
+    """One step's estimate: α̂ and whether the step was undetermined (then α̂ = α_norm, paper)."""
+
+    risk_factor: float
+    undetermined: bool
+
+
+class DriverProfile:
+    """Running statistics of a driver's per-step estimates over all of its drives.
+
+    Keeps count, mean and standard deviation over all steps and over determined steps only, the
+    posterior estimator's log-likelihood over its grid, and an optional fixed α̂ (the paper's second
+    phase: personalize with the averaged value). Survives env resets; save/load as JSON.
+    """
+
+    def __init__(self, fixed_risk_factor: float | None = None) -> None:
+        self.fixed_risk_factor = None if fixed_risk_factor is None else check_driver_risk_factor(fixed_risk_factor)
+        self.reset()
+
+    def reset(self) -> None:
+        """Forget every estimate (the fixed value stays)."""
+        self._n = np.zeros(2)  # [all, determined]
+        self._sum = np.zeros(2)
+        self._sumsq = np.zeros(2)
+        self.log_likelihood: np.ndarray | None = None
+
+    def fix(self, risk_factor: float | None) -> None:
+        """Fix the personalized α̂ (None releases it)."""
+        self.fixed_risk_factor = None if risk_factor is None else check_driver_risk_factor(risk_factor)
+
+    def add(self, estimate: StepEstimate) -> None:
+        """Record one step's estimate."""
+        x = estimate.risk_factor
+        weight = np.array([1.0, 0.0 if estimate.undetermined else 1.0])
+        self._n += weight
+        self._sum += weight * x
+        self._sumsq += weight * x * x
+
+    def count(self, determined_only: bool = True) -> int:
+        """Number of recorded steps."""
+        return int(self._n[1 if determined_only else 0])
+
+    def mean(self, determined_only: bool = True) -> float:
+        """Mean estimate (NaN with no steps)."""
+        i = 1 if determined_only else 0
+        return float(self._sum[i] / self._n[i]) if self._n[i] else float("nan")
+
+    def std(self, determined_only: bool = True) -> float:
+        """Standard deviation of the estimates (NaN with no steps)."""
+        i = 1 if determined_only else 0
+        if not self._n[i]:
+            return float("nan")
+        m = self._sum[i] / self._n[i]
+        return float(np.sqrt(max(self._sumsq[i] / self._n[i] - m * m, 0.0)))
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-serialisable state."""
+        return {
+            "fixed_risk_factor": self.fixed_risk_factor,
+            "n": self._n.tolist(),
+            "sum": self._sum.tolist(),
+            "sumsq": self._sumsq.tolist(),
+            "log_likelihood": None if self.log_likelihood is None else self.log_likelihood.tolist(),
+        }
+
+    @classmethod
+    def from_dict(cls, data: dict[str, Any]) -> DriverProfile:
+        """Rebuild from :meth:`to_dict` output."""
+        expected = {"fixed_risk_factor", "n", "sum", "sumsq", "log_likelihood"}
+        if set(data) != expected:
+            raise ConfigError(f"profile keys {sorted(data)} differ from {sorted(expected)}")
+        profile = cls(data["fixed_risk_factor"])
+        profile._n, profile._sum, profile._sumsq = (np.asarray(data[k], dtype=float) for k in ("n", "sum", "sumsq"))
+        if data["log_likelihood"] is not None:
+            profile.log_likelihood = np.asarray(data["log_likelihood"], dtype=float)
+        return profile
+
+    def copy(self) -> DriverProfile:
+        """An independent copy."""
+        return DriverProfile.from_dict(self.to_dict())
+
+    def assign(self, other: DriverProfile) -> None:
+        """Take over the state of ``other`` (keeps this object, so references to it stay valid)."""
+        self.fixed_risk_factor = other.fixed_risk_factor
+        self._n, self._sum, self._sumsq = other._n.copy(), other._sum.copy(), other._sumsq.copy()
+        self.log_likelihood = None if other.log_likelihood is None else other.log_likelihood.copy()
+
+    def save(self, path: str | Path) -> None:
+        """Write the profile as JSON."""
+        Path(path).write_text(json.dumps(self.to_dict(), indent=2) + "\n")
+
+    @classmethod
+    def load(cls, path: str | Path) -> DriverProfile:
+        """Read a profile written by :meth:`save`."""
+        return cls.from_dict(json.loads(Path(path).read_text()))
+
+    def __repr__(self) -> str:
+        """Summary."""
+        return (
+            f"DriverProfile(mean={self.mean():.3f}, steps={self.count(False)}, determined={self.count()}, "
+            f"fixed={self.fixed_risk_factor})"
+        )
+
+
+class InterpolationEstimator:
+    """The paper's estimator: place the applied acceleration between the defensive and confident plans.
+
+    ``linear`` (eq. 1): α = α_conf + (α_def − α_conf)·λ, λ = (a − a_conf)/(a_def − a_conf) clipped to
+    [0, 1]. ``sigmoid``: λ passed through a logistic of steepness k, rescaled to map 0→0 and 1→1.
+    When |a_def − a_conf| < tolerance the step is undetermined and α̂ = α_norm (paper). The profile's
+    personalized α̂ is the mean over determined steps.
+    """
+
+    def __init__(self, config: WarningConfig, method: str = "linear") -> None:
+        if method not in ("linear", "sigmoid"):
+            raise ConfigError(f"method={method!r} is not allowed; choose one of ['linear', 'sigmoid']")
+        self.config = config
+        self.method = method
+        self.risk_factors = np.array([config.risk_factor_defensive, config.risk_factor_confident])
+        k = config.sigmoid_steepness
+        self._s0, self._s1 = 1.0 / (1.0 + np.exp(k / 2.0)), 1.0 / (1.0 + np.exp(-k / 2.0))
+
+    def interpolate(self, a_def: float, a_conf: float, applied: float) -> StepEstimate:
+        """α̂ from the two planned accelerations and the applied one [m/s²]."""
+        cfg = self.config
+        if abs(a_def - a_conf) < cfg.undetermined_tolerance_mps2:
+            return StepEstimate(cfg.risk_factor_normal, True)
+        lam = min(max((applied - a_conf) / (a_def - a_conf), 0.0), 1.0)
+        if self.method == "sigmoid":
+            s = 1.0 / (1.0 + np.exp(-cfg.sigmoid_steepness * (lam - 0.5)))
+            lam = float((s - self._s0) / (self._s1 - self._s0))
+        alpha = cfg.risk_factor_confident + (cfg.risk_factor_defensive - cfg.risk_factor_confident) * lam
+        return StepEstimate(float(alpha), False)
+
+    def update(self, profile: DriverProfile, planned_mps2: np.ndarray, applied_mps2: float) -> StepEstimate:
+        """Estimate one step (``planned_mps2`` for :attr:`risk_factors`) and record it in ``profile``."""
+        estimate = self.interpolate(float(planned_mps2[0]), float(planned_mps2[1]), applied_mps2)
+        profile.add(estimate)
+        return estimate
+
+    def personalized(self, profile: DriverProfile) -> float:
+        """The profile's α̂: fixed, else the mean over determined steps, else α_norm."""
+        if profile.fixed_risk_factor is not None:
+            return profile.fixed_risk_factor
+        mean = profile.mean(determined_only=True)
+        return self.config.risk_factor_normal if np.isnan(mean) else mean
+
+
+class PosteriorEstimator:
+    """Grid posterior over α (beyond the paper, which names its estimator's jumps and missing normal anchor).
+
+    Every step the warning system plans for each α of ``posterior_grid``; the applied acceleration
+    scores each grid point with a Gaussian likelihood N(a; a_α, σ²). Log-likelihoods accumulate in the
+    profile over steps and drives (uniform prior); the step's estimate is the posterior mean. Steps whose
+    grid plans span less than the tolerance carry no information: undetermined, not accumulated.
+    """
+
+    def __init__(self, config: WarningConfig) -> None:
+        self.config = config
+        self.risk_factors = np.asarray(config.posterior_grid)
+
+    def posterior(self, profile: DriverProfile) -> np.ndarray:
+        """Normalised posterior over the grid (uniform without data)."""
+        if profile.log_likelihood is None:
+            return np.full(len(self.risk_factors), 1.0 / len(self.risk_factors))
+        w = np.exp(profile.log_likelihood - profile.log_likelihood.max())
+        return w / w.sum()
+
+    def update(self, profile: DriverProfile, planned_mps2: np.ndarray, applied_mps2: float) -> StepEstimate:
+        """Score the grid with this step, record it, and return the posterior mean."""
+        planned = np.asarray(planned_mps2, dtype=float)
+        if np.ptp(planned) < self.config.undetermined_tolerance_mps2:
+            estimate = StepEstimate(self.config.risk_factor_normal, True)
+        else:
+            if profile.log_likelihood is None or len(profile.log_likelihood) != len(planned):
+                profile.log_likelihood = np.zeros(len(planned))
+            profile.log_likelihood += -0.5 * ((applied_mps2 - planned) / self.config.posterior_sigma_mps2) ** 2
+            estimate = StepEstimate(float(self.posterior(profile) @ self.risk_factors), False)
+        profile.add(estimate)
+        return estimate
+
+    def personalized(self, profile: DriverProfile) -> float:
+        """The profile's α̂: fixed, else the posterior mean (α_norm before any determined step)."""
+        if profile.fixed_risk_factor is not None:
+            return profile.fixed_risk_factor
+        if profile.log_likelihood is None:
+            return self.config.risk_factor_normal
+        return float(self.posterior(profile) @ self.risk_factors)
+
+
+def make_estimator(config: WarningConfig) -> InterpolationEstimator | PosteriorEstimator:
+    """The estimator named by ``config.estimator``."""
+    if config.estimator == "posterior":
+        return PosteriorEstimator(config)
+    return InterpolationEstimator(config, config.estimator)

@@ -1,0 +1,72 @@
+"""Warning errors against the driver's own wish for a warning (SPEC §5). Plain Python.
+
+Per step, for each system: TP (warned and wanted), FP (warned, not wanted), FN (wanted, not warned),
+TN. Per episode: the episode wanted a warning if any step did, the system warned if it warned at any
+step; the same four outcomes. Lead time: the time of the first wanted step minus the time of the
+system's first warning (positive: the system warned before the driver wanted it; NaN when either
+never happened).
+"""
+
+from __future__ import annotations
+
+import math
+
+__all__ = ["SYSTEMS", "ConfusionCounter", "EpisodeWarnings", "outcome"]
+
+SYSTEMS = ("warning", "baseline", "ttc")
+"""The three systems: personalized Risk Maps, the α = 0.5 baseline, and TTC."""
+
+
+def outcome(wanted: bool, warned: bool) -> str:
+    """``"tp"``, ``"fp"``, ``"fn"`` or ``"tn"``."""
+    if warned:
+        return "tp" if wanted else "fp"
+    return "fn" if wanted else "tn"
+
+
+class ConfusionCounter:
+    """Cumulative TP/FP/FN/TN counts of one system."""
+
+    def __init__(self) -> None:
+        self.counts = {"tp": 0, "fp": 0, "fn": 0, "tn": 0}
+
+    def add(self, wanted: bool, warned: bool) -> str:
+        """Count one step; return its outcome."""
+        key = outcome(wanted, warned)
+        self.counts[key] += 1
+        return key
+
+
+class EpisodeWarnings:
+    """Step and episode bookkeeping of the three systems over one episode."""
+
+    def __init__(self) -> None:
+        self.steps = {s: ConfusionCounter() for s in SYSTEMS}
+        self.first_warning_s: dict[str, float] = {s: math.nan for s in SYSTEMS}
+        self.first_wanted_s = math.nan
+        self.wanted_any = False
+
+    def add(self, time_s: float, wanted: bool | None, warned: dict[str, bool]) -> None:
+        """Record one step at ``time_s``: the driver's wish (None: unknown, nothing counted) and each warning."""
+        if wanted and not self.wanted_any:
+            self.wanted_any = True
+            self.first_wanted_s = time_s
+        for system in SYSTEMS:
+            if wanted is not None:
+                self.steps[system].add(wanted, warned[system])
+            if warned[system] and math.isnan(self.first_warning_s[system]):
+                self.first_warning_s[system] = time_s
+
+    def counters(self) -> dict[str, int]:
+        """Flat cumulative counts (``warning_tp``, ``baseline_fn``, ``ttc_tn`` and the rest)."""
+        return {f"{s}_{k}": v for s in SYSTEMS for k, v in self.steps[s].counts.items()}
+
+    def summary(self) -> dict[str, float | int | bool | str]:
+        """Episode-level outcome per system, lead times and the wish (flat, fixed types)."""
+        out: dict[str, float | int | bool | str] = {"wanted_any": self.wanted_any}
+        for s in SYSTEMS:
+            warned = not math.isnan(self.first_warning_s[s])
+            out[f"{s}_warned_any"] = warned
+            out[f"{s}_outcome"] = outcome(self.wanted_any, warned)
+            out[f"{s}_lead_time_s"] = self.first_wanted_s - self.first_warning_s[s]
+        return out
