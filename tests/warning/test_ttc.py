@@ -1,0 +1,35 @@
+import numpy as np
+import pytest
+
+from riskwarn_env.risk import Scene, Vehicle
+from riskwarn_env.risk.demo_scenes import crossing_scene
+from riskwarn_env.warning import time_to_collision_s
+
+
+def test_lead_vehicle_ttc_is_gap_over_closing_speed():
+    ego = Vehicle((0.0, 0.0), 0.0, 20.0)
+    lead = Vehicle((34.5, 0.0), 0.0, 10.0)  # 30 m bumper gap (lengths 4.5 m), closing at 10 m/s
+    assert time_to_collision_s(Scene(ego=ego, desired_speed_mps=20.0, others=(lead,))) == pytest.approx(3.0)
+    slower_ego = Vehicle((0.0, 0.0), 0.0, 9.0)
+    assert time_to_collision_s(Scene(ego=slower_ego, desired_speed_mps=20.0, others=(lead,)), cap_s=8.0) == 8.0
+
+
+def test_vehicles_in_other_lanes_do_not_count():
+    ego = Vehicle((0.0, 0.0), 0.0, 20.0)
+    side = Vehicle((20.0, 3.5), 0.0, 5.0)
+    assert time_to_collision_s(Scene(ego=ego, desired_speed_mps=20.0, others=(side,))) == 10.0
+
+
+def test_crossing_ttc_when_the_crossing_car_occupies_the_conflict_point():
+    scene = crossing_scene(ego_distance_m=20.0, other_delay_s=0.0)  # both arrive together in 2 s
+    ttc = time_to_collision_s(scene)
+    ego = scene.ego
+    # time until the ego's front reaches the conflict zone of the first car
+    assert 0.0 < ttc < 20.0 / ego.speed_mps
+    late = crossing_scene(ego_distance_m=20.0, other_delay_s=4.0, second_delay_s=3.0)
+    assert time_to_collision_s(late) == 10.0
+
+
+def test_no_others_gives_the_cap():
+    assert time_to_collision_s(Scene(ego=Vehicle((0.0, 0.0), 0.0, 5.0), desired_speed_mps=5.0), 7.5) == 7.5
+    assert np.isfinite(time_to_collision_s(crossing_scene()))
