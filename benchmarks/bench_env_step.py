@@ -13,14 +13,13 @@ from __future__ import annotations
 import argparse
 import json
 import sys
-import time
 from pathlib import Path
 
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import gymnasium as gym
-from _machine import machine_info
+from _common import machine_info, steps_per_second
 
 import riskwarn_env
 from riskwarn_env.action_mapping import acceleration_to_action
@@ -28,21 +27,6 @@ from riskwarn_env.drivers import RiskMapsDriver
 
 TARGET_STEPS_PER_S = 500.0
 TARGET_OVER_STOCK = 3.0
-
-
-def steps_per_second(env, choose, seconds: float, seed: int = 0) -> float:
-    """Step for about ``seconds`` (resets excluded from the timing), return env steps per second."""
-    env.reset(seed=seed)
-    steps, elapsed = 0, 0.0
-    while elapsed < seconds:
-        start = time.perf_counter()
-        _, _, terminated, truncated, _ = env.step(choose(env))
-        elapsed += time.perf_counter() - start
-        steps += 1
-        if terminated or truncated:
-            seed += 1
-            env.reset(seed=seed)
-    return steps / elapsed
 
 
 def main() -> None:

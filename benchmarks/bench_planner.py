@@ -20,7 +20,7 @@ from pathlib import Path
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from _machine import machine_info
+from _common import machine_info
 
 from riskwarn_env.risk import RiskMapsConfig, RiskMapsPlanner, Scene, gaussian_overlap
 from riskwarn_env.risk.demo_scenes import multi_lane_scene

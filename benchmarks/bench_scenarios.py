@@ -23,7 +23,7 @@ from pathlib import Path
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from _machine import machine_info
+from _common import machine_info
 
 FAMILIES = ("riskwarn/Following-v0", "riskwarn/Intersection-v0")
 RISK_FACTORS = {"defensive": 1.0, "normal": 0.5, "confident": 0.04}

@@ -1,4 +1,4 @@
-"""Versions and machine facts recorded with every benchmark result."""
+"""Shared by the benchmark scripts: machine facts for every result, and the env step-rate loop."""
 
 from __future__ import annotations
 
@@ -6,6 +6,8 @@ import datetime
 import os
 import platform
 import subprocess
+import time
+from collections.abc import Callable
 from importlib import metadata
 
 
@@ -33,3 +35,18 @@ def machine_info() -> dict:
         "openblas_coretype": os.environ.get("OPENBLAS_CORETYPE"),
         "versions": {p: _version(p) for p in ("riskwarn-env", "numpy", "gymnasium", "highway-env", "matplotlib")},
     }
+
+
+def steps_per_second(env, choose: Callable, seconds: float, seed: int = 0) -> float:
+    """Step ``env`` with ``choose(env)`` for about ``seconds`` (resets not timed); env steps per second."""
+    env.reset(seed=seed)
+    steps, elapsed = 0, 0.0
+    while elapsed < seconds:
+        start = time.perf_counter()
+        _, _, terminated, truncated, _ = env.step(choose(env))
+        elapsed += time.perf_counter() - start
+        steps += 1
+        if terminated or truncated:
+            seed += 1
+            env.reset(seed=seed)
+    return steps / elapsed

@@ -1,0 +1,120 @@
+"""Warning wrapper cost, and the full pipeline (env + RiskMapsDriver + wrapper) next to stock highway-env.
+
+Measured in one run: the median time of ``RiskWarningObservation``'s own per-step work (scene, one
+planner call for all risk factors, estimator, TTC, counters) for each estimator; env steps/s of the
+full pipeline per id; and a bare stock highway-env ``intersection-v0`` step at the same frequencies.
+Targets (issue #4): wrapper ≤ 1.5 ms per step; full pipeline ≥ 300 steps/s and ≥ 2× the stock step.
+
+Usage: ``python benchmarks/bench_wrapper.py [--seconds 3] [--repeat 3] [--out benchmarks/results/wrapper.json]``
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+import gymnasium as gym
+from _common import machine_info, steps_per_second
+
+import riskwarn_env
+from riskwarn_env.drivers import RiskMapsDriver
+from riskwarn_env.warning import ESTIMATORS
+from riskwarn_env.wrappers import RiskWarningObservation
+
+TARGET_WRAPPER_MS = 1.5
+TARGET_STEPS_PER_S = 300.0
+TARGET_OVER_STOCK = 2.0
+
+
+class TimedWrapper(RiskWarningObservation):
+    """Times the wrapper's own work: everything in step() after the inner env's step."""
+
+    def __init__(self, *args, **kwargs) -> None:
+        super().__init__(*args, **kwargs)
+        self.own_s: list[float] = []
+
+    def step(self, action):
+        obs, reward, terminated, truncated, info = self.env.step(action)
+        start = time.perf_counter()
+        step = self.system.step(
+            self.env.unwrapped.scene(), info["time_s"], info["acceleration_mps2"], self.driver_risk_factor
+        )
+        out = self._finish(obs, info, step, done=terminated or truncated)
+        self.own_s.append(time.perf_counter() - start)
+        return out[0], reward, terminated, truncated, out[1]
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--seconds", type=float, default=3.0)
+    parser.add_argument("--repeat", type=int, default=3)
+    parser.add_argument("--out", default=str(Path(__file__).parent / "results" / "wrapper.json"))
+    args = parser.parse_args()
+    import highway_env  # noqa: F401
+
+    from riskwarn_env.envs import EnvConfig
+
+    cfg = EnvConfig()
+    cases = {}
+    for env_id in riskwarn_env.ENV_IDS:
+        for estimator in ESTIMATORS:
+            wrapped = TimedWrapper(gym.make(env_id), driver_risk_factor=0.5, estimator=estimator)
+            driver = RiskMapsDriver(0.5)
+            cases[f"{env_id} + RiskMapsDriver + wrapper ({estimator})"] = (
+                wrapped,
+                lambda env, d=driver: d.act(env.unwrapped.scene()),
+            )
+    stock = gym.make(
+        "intersection-v0",
+        config={"simulation_frequency": cfg.simulation_frequency_hz, "policy_frequency": cfg.policy_frequency_hz},
+    )
+    cases["stock highway-env intersection-v0 (IDLE)"] = (stock, lambda env: 1)
+    rates = {name: [] for name in cases}
+    for _ in range(args.repeat):
+        for name, (env, choose) in cases.items():
+            rates[name].append(steps_per_second(env, choose, args.seconds))
+    stock_rate = float(np.median(rates["stock highway-env intersection-v0 (IDLE)"]))
+    rows = {}
+    for name, (env, _) in cases.items():
+        row = {
+            "steps_per_s_median": round(float(np.median(rates[name])), 1),
+            "runs": [round(r, 1) for r in rates[name]],
+        }
+        if isinstance(env, TimedWrapper):
+            row["wrapper_ms_median"] = round(float(np.median(env.own_s)) * 1e3, 3)
+            row["wrapper_ms_p90"] = round(float(np.percentile(env.own_s, 90)) * 1e3, 3)
+            row["over_stock"] = round(row["steps_per_s_median"] / stock_rate, 2)
+            row["met"] = bool(
+                row["wrapper_ms_median"] <= TARGET_WRAPPER_MS
+                and row["steps_per_s_median"] >= TARGET_STEPS_PER_S
+                and row["over_stock"] >= TARGET_OVER_STOCK
+            )
+        rows[name] = row
+    result = {
+        "benchmark": "wrapper",
+        "seconds": args.seconds,
+        "repeat": args.repeat,
+        "targets": {
+            "wrapper_ms": TARGET_WRAPPER_MS,
+            "steps_per_s": TARGET_STEPS_PER_S,
+            "over_stock": TARGET_OVER_STOCK,
+        },
+        "rows": rows,
+        "machine": machine_info(),
+    }
+    out = Path(args.out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.write_text(json.dumps(result, indent=2) + "\n")
+    for name, row in rows.items():
+        print(f"{name:70s} {json.dumps({k: v for k, v in row.items() if k != 'runs'})}")
+    print(f"wrote {out}")
+
+
+if __name__ == "__main__":
+    main()
