@@ -111,6 +111,17 @@ class DriverProfile:
         self._n, self._sum, self._sumsq = other._n.copy(), other._sum.copy(), other._sumsq.copy()
         self.log_likelihood = None if other.log_likelihood is None else other.log_likelihood.copy()
 
+    def merge(self, other: DriverProfile) -> None:
+        """Add the estimates (and posterior evidence) of ``other`` to this profile: pooling drives."""
+        self._n, self._sum, self._sumsq = self._n + other._n, self._sum + other._sum, self._sumsq + other._sumsq
+        if other.log_likelihood is not None:
+            if self.log_likelihood is None:
+                self.log_likelihood = other.log_likelihood.copy()
+            elif len(self.log_likelihood) != len(other.log_likelihood):
+                raise ConfigError("cannot merge profiles of different posterior grids")
+            else:
+                self.log_likelihood = self.log_likelihood + other.log_likelihood
+
     def save(self, path: str | Path) -> None:
         """Write the profile as JSON."""
         Path(path).write_text(json.dumps(self.to_dict(), indent=2) + "\n")
