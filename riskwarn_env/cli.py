@@ -1,6 +1,8 @@
 """The ``riskwarn`` command line.
 
 Subcommands:
+    evaluate  the paper's two-phase protocol over seeded families: tables (CSV, JSON, Markdown) and figures.
+    rollout   one episode of a Risk Maps driver with the warnings: video and paper-style figures.
     riskmap   plan in a built-in demo scene and write its Risk Map picture (PNG) and plan summary (JSON).
 """
 
@@ -9,6 +11,7 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+import time
 from collections.abc import Sequence
 from pathlib import Path
 
@@ -16,7 +19,7 @@ from riskwarn_env.config_io import load_mapping
 from riskwarn_env.risk.config import RiskMapsConfig, check_risk_factors
 from riskwarn_env.risk.demo_scenes import DEMO_SCENES
 from riskwarn_env.risk.risk_map import compute_risk_map
-from riskwarn_env.validation import ConfigError, check_range
+from riskwarn_env.validation import ConfigError, check_choice, check_range
 
 __all__ = ["main"]
 
@@ -58,10 +61,140 @@ def _riskmap(args: argparse.Namespace) -> int:
     return 0
 
 
+def _evaluate(args: argparse.Namespace) -> int:
+    from riskwarn_env.evaluation import evaluate, load_evaluation_config
+    from riskwarn_env.evaluation.figures import evaluation_figures
+    from riskwarn_env.evaluation.protocol import settings_of
+
+    config = load_evaluation_config(args.config)
+    overrides = {
+        k: v
+        for k, v in (
+            ("seeds", args.seeds),
+            ("workers", args.workers),
+            ("backend", args.backend),
+            ("ray_address", args.ray_address),
+        )
+        if v is not None
+    }
+    if args.no_figures:
+        overrides["figures"] = False
+    config = config.replace(**overrides)
+    out = Path(args.out)
+    start = time.perf_counter()
+    summary = evaluate(config, out, show_progress=not args.quiet)
+    if config.figures:
+        evaluation_figures(out, summary, config, settings_of(config))
+    elapsed = time.perf_counter() - start
+    for dtype, row in summary["estimation"].items():
+        print(
+            f"{dtype:10s} truth {row['truth']:.2f}  mean {row['mean']:.3f}  diff {row['diff']:.3f}  "
+            f"std {row['std']:.3f}  n {row['n']}  ({summary['warning_estimator']})"
+        )
+    for family, by_type in summary["warnings"].items():
+        for dtype, systems in by_type.items():
+            cells = "  ".join(f"{s} FN {c['fn']} FP {c['fp']}" for s, c in systems.items())
+            print(f"{family:12s} {dtype:10s} {cells}")
+    print(
+        f"wrote {out}/summary.json, episodes.csv, report.md{', figures/' if config.figures else ''} in {elapsed:.0f} s"
+    )
+    if summary["failed_episodes"]:
+        for e in summary["failed_episodes"]:
+            print(f"riskwarn: episode {e['key']} (seed {e['seed']}) failed: {e['error']}", file=sys.stderr)
+        return 1
+    return 0
+
+
+def _write_video(frames: list, path: Path, fps: int) -> None:
+    if path.suffix.lower() == ".gif":
+        from PIL import Image
+
+        images = [Image.fromarray(f) for f in frames]
+        images[0].save(path, save_all=True, append_images=images[1:], duration=int(1000 / fps), loop=0)
+        return
+    try:
+        import imageio.v2 as imageio
+    except ImportError:
+        raise ConfigError(
+            f"writing {path.suffix} needs imageio with ffmpeg (pip install imageio imageio-ffmpeg); or use a .gif file"
+        ) from None
+    imageio.mimsave(path, frames, fps=fps)
+
+
+def _rollout(args: argparse.Namespace) -> int:
+    from riskwarn_env.evaluation import load_evaluation_config, record_episode
+    from riskwarn_env.evaluation.figures import estimate_figure, frames_figure, risk_maps_figure, warning_figure
+    from riskwarn_env.evaluation.protocol import settings_of
+    from riskwarn_env.registration import ENV_IDS
+    from riskwarn_env.warning import WarningConfig, check_driver_risk_factor
+
+    check_choice("ENV_ID", args.env_id, ENV_IDS)
+    alpha = check_driver_risk_factor(args.risk_factor, "--risk-factor")
+    config = load_evaluation_config(args.config)
+    if args.estimator:
+        config = config.replace(warning_estimator=args.estimator, estimators=[args.estimator])
+    settings = settings_of(config)
+    fixed = (
+        None
+        if args.profile_risk_factor is None
+        else check_driver_risk_factor(args.profile_risk_factor, "--profile-risk-factor")
+    )
+    rec = record_episode(args.env_id, alpha, args.seed, settings, fixed, render=bool(args.video or args.figures))
+    s = rec["summary"]
+    print(
+        f"{args.env_id} seed {args.seed} α = {alpha:g}: crashed={rec['crashed']}  wanted_any={s['wanted_any']}  "
+        + "  ".join(f"{k}={s[f'{k}_outcome']}" for k in ("warning", "baseline", "ttc"))
+        + f"  α̂ mean={s['risk_factor_est_mean']:.3f}"
+    )
+    if args.video:
+        path = Path(args.video)
+        path.parent.mkdir(parents=True, exist_ok=True)
+        _write_video(rec["frames"], path, fps=10)
+        print(f"wrote {path}")
+    if args.figures:
+        out = Path(args.figures)
+        out.mkdir(parents=True, exist_ok=True)
+        name = f"{args.env_id.split('/')[-1]}_seed{args.seed}_alpha{alpha:g}"
+        threshold = WarningConfig.from_dict(settings["warning_config"] or None).threshold
+        label = f"α = {alpha:g}"
+        duration = float(rec["series"]["time_s"][-1])
+        times = tuple(t for t in (1.0, 5.5) if t <= duration) or (0.0,)
+        figs = {
+            "birdseye": frames_figure(rec, times, f"{args.env_id}, {label}, seed {args.seed}"),
+            "risk_maps": risk_maps_figure(rec, times, settings, f"Risk Maps, {label} driver"),
+            "estimation": estimate_figure({label: rec}, {label: alpha}, "online α estimate"),
+            "warnings": warning_figure({label: rec}, threshold, "warning signals"),
+        }
+        for kind, fig in figs.items():
+            fig.savefig(out / f"{name}_{kind}.png", dpi=110)
+        print(f"wrote {len(figs)} figures to {out}")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of ``riskwarn``."""
     parser = argparse.ArgumentParser(prog="riskwarn", description=__doc__.splitlines()[0])
     sub = parser.add_subparsers(dest="command", required=True)
+    ev = sub.add_parser("evaluate", help="the paper's two-phase protocol: tables and figures")
+    ev.add_argument("--config", help="evaluation config YAML (default: built-in, = configs/paper.yaml)")
+    ev.add_argument("--out", default="out/evaluate", help="output directory; rerunning resumes (default: out/evaluate)")
+    ev.add_argument("--seeds", type=int, help="seeds per family × driver type and phase (config key: seeds)")
+    ev.add_argument("--workers", type=int, help="parallel workers (config key: workers)")
+    ev.add_argument("--backend", choices=["serial", "process", "ray"], help="where episodes run (config key: backend)")
+    ev.add_argument("--ray-address", help="existing Ray cluster (config key: ray_address; default: local Ray)")
+    ev.add_argument("--no-figures", action="store_true", help="skip the figures (config key: figures)")
+    ev.add_argument("--quiet", action="store_true", help="no progress bar")
+    ev.set_defaults(func=_evaluate)
+    ro = sub.add_parser("rollout", help="one episode with video and paper-style figures")
+    ro.add_argument("env_id", metavar="ENV_ID", help="riskwarn/Following-v0 or riskwarn/Intersection-v0")
+    ro.add_argument("--risk-factor", type=float, required=True, help="the driver's risk factor in [0.04, 1]")
+    ro.add_argument("--seed", type=int, default=0)
+    ro.add_argument("--video", help="write the episode as .gif (or .mp4 with imageio-ffmpeg)")
+    ro.add_argument("--figures", help="directory for the episode's figures")
+    ro.add_argument("--estimator", choices=["linear", "sigmoid", "posterior"], help="default: the config's")
+    ro.add_argument("--profile-risk-factor", type=float, help="fix the personalized α̂ (default: learn online)")
+    ro.add_argument("--config", help="evaluation config YAML for env/warning/planner settings")
+    ro.set_defaults(func=_rollout)
     rm = sub.add_parser("riskmap", help="Risk Map picture of a built-in demo scene")
     rm.add_argument("--scene", choices=sorted(DEMO_SCENES), default="following", help="demo scene (default: following)")
     rm.add_argument(
