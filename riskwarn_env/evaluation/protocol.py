@@ -228,7 +228,7 @@ def evaluate(config: EvaluationConfig, out: str | Path, *, show_progress: bool =
     rows = [r for r in rows if r["key"] in expected]
     summary = {
         "estimation": {
-            t: {k: v for k, v in row.items() if k != "crashes"}
+            t: {k: v for k, v in row.items() if k in ("truth", "mean", "diff", "std", "n")}
             for t, row in estimation[config.warning_estimator]["determined_steps"].items()
         },
         "warning_estimator": config.warning_estimator,

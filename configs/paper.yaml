@@ -1,0 +1,21 @@
+# riskwarn evaluate: the paper's two-phase protocol (Sect. IV) — the built-in default config.
+# `riskwarn evaluate` without --config runs exactly this; every key is optional (a partial update of
+# the defaults), unknown keys are rejected. Each CLI flag has its key here (--seeds, --workers, --backend,
+# --ray-address, --no-figures -> figures: false).
+
+families: [riskwarn/Following-v0, riskwarn/Intersection-v0]
+driver_types: {defensive: 1.0, normal: 0.5, confident: 0.04}
+seeds: 50
+estimation_first_seed: 0
+warning_first_seed: 100000
+estimators: [linear, sigmoid, posterior]
+warning_estimator: posterior
+continuous_risk_factors: [0.04, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 1.0]
+continuous_seeds: 5
+backend: process
+workers: 2
+ray_address: null
+figures: true
+env_config: {}
+warning_config: {}
+planner_config: {}
