@@ -139,7 +139,9 @@ def _rollout(args: argparse.Namespace) -> int:
         if args.profile_risk_factor is None
         else check_driver_risk_factor(args.profile_risk_factor, "--profile-risk-factor")
     )
-    rec = record_episode(args.env_id, alpha, args.seed, settings, fixed, render=bool(args.video or args.figures))
+    rec = record_episode(
+        args.env_id, alpha, args.seed, settings, fixed, render=bool(args.video or args.figures), phase=args.phase
+    )
     s = rec["summary"]
     print(
         f"{args.env_id} seed {args.seed} α = {alpha:g}: crashed={rec['crashed']}  wanted_any={s['wanted_any']}  "
@@ -194,6 +196,12 @@ def build_parser() -> argparse.ArgumentParser:
     ro.add_argument("--estimator", choices=["linear", "sigmoid", "posterior"], help="default: the config's")
     ro.add_argument("--profile-risk-factor", type=float, help="fix the personalized α̂ (default: learn online)")
     ro.add_argument("--config", help="evaluation config YAML for env/warning/planner settings")
+    ro.add_argument(
+        "--phase",
+        choices=["estimation", "warning"],
+        default="estimation",
+        help="scenario ranges of that phase of the config (warning: its medium-risk ranges)",
+    )
     ro.set_defaults(func=_rollout)
     rm = sub.add_parser("riskmap", help="Risk Map picture of a built-in demo scene")
     rm.add_argument("--scene", choices=sorted(DEMO_SCENES), default="following", help="demo scene (default: following)")

@@ -17,6 +17,18 @@ from riskwarn_env.warning.config import ESTIMATORS, WarningConfig, check_driver_
 __all__ = ["BACKENDS", "EvaluationConfig", "load_evaluation_config"]
 
 BACKENDS = ("serial", "process", "ray")
+MEDIUM_RISK_ENV_CONFIG = {
+    "riskwarn/Following-v0": {
+        "scenario_ranges": {
+            "lead_deceleration_mps2": [1.0, 3.0],
+            "lead_undershoot_mps": [0.0, 2.0],
+            "motorcycle_speed_delta_mps": [1.0, 3.0],
+            "time_gap_s": [1.0, 2.0],
+        }
+    },
+    "riskwarn/Intersection-v0": {"scenario_ranges": {"first_offset_s": [1.0, 2.5], "second_gap_s": [1.0, 2.0]}},
+}
+"""Default ranges of the warning phase (see :attr:`EvaluationConfig.warning_env_config`)."""
 FAMILY_NAMES = {"riskwarn/Following-v0": "following", "riskwarn/Intersection-v0": "intersection"}
 
 
@@ -40,13 +52,13 @@ class EvaluationConfig:
     """Phase 1 uses seeds [estimation_first_seed, + seeds)."""
     warning_first_seed: int = 100_000
     """Phase 2 uses fresh seeds [warning_first_seed, + seeds)."""
-    estimators: tuple[str, ...] = ("linear", "sigmoid", "posterior")
-    """Estimators evaluated side by side on the same phase-1 drives."""
+    estimators: tuple[str, ...] = ("linear", "posterior")
+    """Estimators evaluated side by side on the same phase-1 drives (``sigmoid`` may be added)."""
     warning_estimator: str = "posterior"
     """Whose phase-1 average α̂ fixes each type's profile in phase 2."""
     continuous_risk_factors: tuple[float, ...] = (0.04, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 1.0)
     """Optional third table: estimation for a grid of continuous α (empty: skip)."""
-    continuous_seeds: int = 5
+    continuous_seeds: int = 3
     """Seeds per family × continuous α."""
     backend: str = "process"
     """``serial``, ``process`` (local worker processes) or ``ray``."""
@@ -57,7 +69,13 @@ class EvaluationConfig:
     figures: bool = True
     """Write the paper-style figures."""
     env_config: Mapping[str, Mapping[str, Any]] = dataclasses.field(default_factory=dict)
-    """Per-family env config overrides, keyed by env id."""
+    """Per-family env config overrides for the estimation phase (and the base of the warning phase), by env id."""
+    warning_env_config: Mapping[str, Mapping[str, Any]] = dataclasses.field(
+        default_factory=lambda: {k: dict(v) for k, v in MEDIUM_RISK_ENV_CONFIG.items()}
+    )
+    """Per-family env config overrides applied on top of ``env_config`` in the warning phase. Default
+    [choice]: medium-risk variations of the families (the paper's "medium-risk driving situations"):
+    milder lead braking and later crossing cars, where the driver types disagree about a warning."""
     warning_config: Mapping[str, Any] = dataclasses.field(default_factory=dict)
     """:class:`~riskwarn_env.warning.WarningConfig` overrides (threshold, weights, ...)."""
     planner_config: Mapping[str, Any] = dataclasses.field(default_factory=dict)
@@ -105,16 +123,20 @@ class EvaluationConfig:
             raise ConfigError(f"ray_address={self.ray_address!r} must be a string")
         if not isinstance(self.figures, bool):
             raise ConfigError(f"figures={self.figures!r} must be a bool")
-        unknown = sorted(set(self.env_config) - set(families))
-        if unknown:
-            raise ConfigError(f"env_config keys {unknown} are not in families {list(families)}")
+        for key in ("env_config", "warning_env_config"):
+            value = getattr(self, key)
+            if not isinstance(value, Mapping):
+                raise ConfigError(f"{key} must be a mapping env id -> config, got {value!r}")
+            unknown = sorted(set(value) - set(ENV_IDS))
+            if unknown:
+                raise ConfigError(f"{key} keys {unknown} are not env ids; valid: {sorted(ENV_IDS)}")
         WarningConfig.from_dict(self.warning_config)  # validated here, built again where used
         RiskMapsConfig.from_dict(self.planner_config)
         from riskwarn_env.envs import FollowingConfig, IntersectionConfig
 
         classes = {"riskwarn/Following-v0": FollowingConfig, "riskwarn/Intersection-v0": IntersectionConfig}
-        for family, overrides in self.env_config.items():
-            classes[family].from_dict(overrides)
+        for family in families:
+            classes[family].from_dict(self.env_config.get(family)).updated(self.warning_env_config.get(family))
 
     @classmethod
     def from_dict(cls, mapping: Mapping[str, Any] | None = None) -> EvaluationConfig:

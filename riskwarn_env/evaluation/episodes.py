@@ -30,12 +30,24 @@ class Job:
         return f"{self.phase}|{self.family}|{self.driver_type}|{self.risk_factor:.6g}|{self.seed}"
 
 
+def env_config_for(family: str, phase: str, settings: dict[str, Any]) -> dict[str, Any] | None:
+    """The env config of ``family`` in ``phase``: ``env_config``, plus ``warning_env_config`` in phase 2."""
+    from riskwarn_env.envs import FollowingConfig, IntersectionConfig
+
+    base = settings["env_config"].get(family) or {}
+    extra = settings.get("warning_env_config", {}).get(family) if phase == "warning" else None
+    if not extra:
+        return base or None
+    cls = {"riskwarn/Following-v0": FollowingConfig, "riskwarn/Intersection-v0": IntersectionConfig}[family]
+    return cls.from_dict(base).updated(extra).to_dict()
+
+
 def _make_env(job: Job, settings: dict[str, Any]):
     import gymnasium as gym
 
     import riskwarn_env  # noqa: F401  (registers the ids in worker processes)
 
-    return gym.make(job.family, config=settings["env_config"].get(job.family) or None)
+    return gym.make(job.family, config=env_config_for(job.family, job.phase, settings))
 
 
 def run_job(job: Job, settings: dict[str, Any]) -> dict[str, Any]:
@@ -118,13 +130,15 @@ def record_episode(
     settings: dict[str, Any],
     personalized_risk_factor: float | None = None,
     render: bool = False,
+    phase: str = "estimation",
 ) -> dict[str, Any]:
     """One episode with its time series (for figures and ``riskwarn rollout``).
 
     Returns per step: time, speed, applied acceleration, the step estimate and its flag, the
     personalized and baseline signals and warnings, TTC, the wish; the scenes; rendered frames (if
     ``render``); the episode summary. The estimator is ``settings["warning_estimator"]``; the profile is
-    fixed to ``personalized_risk_factor`` when given, else learns online.
+    fixed to ``personalized_risk_factor`` when given, else learns online. ``phase`` selects the env config
+    (``"warning"`` adds ``warning_env_config``).
     """
     import gymnasium as gym
 
@@ -133,9 +147,7 @@ def record_episode(
     from riskwarn_env.warning import DriverProfile, WarningSystem
     from riskwarn_env.wrappers.risk_warning import draw_warning_bars
 
-    env = gym.make(
-        family, config=settings["env_config"].get(family) or None, render_mode="rgb_array" if render else None
-    )
+    env = gym.make(family, config=env_config_for(family, phase, settings), render_mode="rgb_array" if render else None)
     u = env.unwrapped
     driver = RiskMapsDriver(risk_factor, config=settings["planner_config"] or None)
     system = WarningSystem(

@@ -146,9 +146,11 @@ def evaluation_figures(out: Path, summary: dict[str, Any], config: Any, settings
         name = FAMILY_NAMES[family]
         seed = config.warning_first_seed
         first = next(iter(types))
-        defensive = record_episode(family, types[first], seed, settings, alpha_hat[first], render=True)
+        defensive = record_episode(family, types[first], seed, settings, alpha_hat[first], render=True, phase="warning")
         figs = {
-            f"{name}_birdseye.png": frames_figure(defensive, times, f"{name}: {first} driver, seed {seed}"),
+            f"{name}_birdseye.png": frames_figure(
+                defensive, times, f"{name}: {first} driver, warning phase, seed {seed}"
+            ),
             f"{name}_risk_maps.png": risk_maps_figure(
                 defensive, times, settings, f"{name}: defensive and confident Risk Maps, {first} driver"
             ),
@@ -159,7 +161,7 @@ def evaluation_figures(out: Path, summary: dict[str, Any], config: Any, settings
             types,
             f"{name}: online α estimate ({config.warning_estimator}), seed {config.estimation_first_seed}",
         )
-        fixed = {t: record_episode(family, a, seed, settings, alpha_hat[t]) for t, a in types.items()}
+        fixed = {t: record_episode(family, a, seed, settings, alpha_hat[t], phase="warning") for t, a in types.items()}
         figs[f"{name}_warnings.png"] = warning_figure(
             fixed, threshold, f"{name}: warning signals with fixed α̂, seed {seed}"
         )

@@ -43,6 +43,7 @@ def settings_of(config: EvaluationConfig) -> dict[str, Any]:
     """The plain-data settings every episode needs (shipped to workers)."""
     return {
         "env_config": {k: dict(v) for k, v in config.env_config.items()},
+        "warning_env_config": {k: dict(v) for k, v in config.warning_env_config.items()},
         "warning_config": dict(config.warning_config),
         "planner_config": dict(config.planner_config),
         "estimators": list(config.estimators),
