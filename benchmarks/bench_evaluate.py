@@ -37,12 +37,24 @@ def main() -> None:
             summary = evaluate(config.replace(backend="process", workers=workers), tmp, show_progress=False)
             elapsed = time.perf_counter() - start
             summaries.append(json.dumps(summary, sort_keys=True, default=str))
-        rows.append({"workers": workers, "episodes": summary["episodes"], "wall_time_s": round(elapsed, 1),
-                     "episodes_per_s": round(summary["episodes"] / elapsed, 2),
-                     "met": bool(workers < 2 or elapsed <= TARGET_S)})
+        rows.append(
+            {
+                "workers": workers,
+                "episodes": summary["episodes"],
+                "wall_time_s": round(elapsed, 1),
+                "episodes_per_s": round(summary["episodes"] / elapsed, 2),
+                "met": bool(workers < 2 or elapsed <= TARGET_S),
+            }
+        )
         print(rows[-1])
-    result = {"benchmark": "evaluate", "config": str(CONFIG.name), "target_s_with_2_workers": TARGET_S,
-              "rows": rows, "identical_summaries": len(set(summaries)) == 1, "machine": machine_info()}
+    result = {
+        "benchmark": "evaluate",
+        "config": str(CONFIG.name),
+        "target_s_with_2_workers": TARGET_S,
+        "rows": rows,
+        "identical_summaries": len(set(summaries)) == 1,
+        "machine": machine_info(),
+    }
     out = Path(args.out)
     out.parent.mkdir(parents=True, exist_ok=True)
     out.write_text(json.dumps(result, indent=2) + "\n")
