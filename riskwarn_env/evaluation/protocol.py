@@ -211,7 +211,7 @@ def evaluate(config: EvaluationConfig, out: str | Path, *, show_progress: bool =
         for s in range(config.continuous_seeds)
     ]
     _run_phase("estimation", phase1, store, config, settings, show_progress)
-    rows = list(store.rows.values())
+    rows = sorted(store.rows.values(), key=lambda r: r["key"])  # completion order must not matter
     estimation = estimation_tables(config, rows)
     personalized = {t: estimation[config.warning_estimator]["determined_steps"][t]["profile"] for t in types}
     missing = [t for t, a in personalized.items() if math.isnan(a)]

@@ -108,7 +108,7 @@ def test_a_different_config_cannot_reuse_the_output_directory(tmp_path):
 def test_backends_give_identical_summaries(tmp_path, backend):
     if backend == "ray":
         pytest.importorskip("ray", reason="the ray extra is installed in CI; see README")
-    cfg = tiny(families=["riskwarn/Intersection-v0"])
+    cfg = tiny(families=["riskwarn/Intersection-v0"], seeds=2)  # parallel workers finish out of order
     evaluate(cfg, tmp_path / "serial", show_progress=False)
     evaluate(cfg.replace(backend=backend, workers=2), tmp_path / backend, show_progress=False)
     assert (tmp_path / "serial" / "summary.json").read_text() == (tmp_path / backend / "summary.json").read_text()
