@@ -1,0 +1,22 @@
+# PPO hyperparameters for `python -m agents.train --algo ppo` (RL-Zoo style: keyed by env id, `default`
+# merged under each). `reward`: env | personalized_penalty | baseline_penalty. `observe_warnings`: the
+# policy sees the warning features of RiskWarningObservation.
+default:
+  n_timesteps: !!float 1e5
+  policy: MlpPolicy
+  n_envs: 4
+  vec_env: dummy          # dummy | subproc
+  reward: env
+  warning_penalty: 0.02
+  observe_warnings: true
+  env_kwargs: {}
+  policy_kwargs: {net_arch: [64, 64]}
+  n_steps: 256
+  batch_size: 256
+  n_epochs: 10
+  learning_rate: !!float 3e-4
+  gamma: 0.99
+  gae_lambda: 0.95
+  ent_coef: 0.0
+riskwarn/Following-v0: {}
+riskwarn/Intersection-v0: {}

@@ -1,0 +1,96 @@
+"""RL drivers: tiny budgets, real training, saving and loading, Monitor logs, comparison tables."""
+
+import csv
+import json
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+from agents.compare import compare
+from agents.compare import main as compare_main
+from agents.envs import make_env
+from agents.train import load_hyperparameters, train
+from agents.train import main as train_main
+from riskwarn_env import ConfigError
+from riskwarn_env.wrappers import RiskWarningObservation, WarningPenaltyReward
+
+
+@pytest.mark.parametrize(
+    ("algo", "vec_env"), [("ppo", "dummy"), ("ppo", "subproc"), ("sac", "dummy"), ("sac", "subproc")]
+)
+def test_train_save_load_with_tiny_budgets(tmp_path, algo, vec_env):
+    import stable_baselines3 as sb3
+
+    budget = {
+        "ppo": {"n_timesteps": 256, "n_steps": 64, "batch_size": 64, "n_epochs": 1, "n_envs": 2},
+        "sac": {"n_timesteps": 200, "learning_starts": 50, "batch_size": 32, "n_envs": 2},
+    }[algo]
+    model = train("riskwarn/Intersection-v0", algo, tmp_path, overrides={**budget, "vec_env": vec_env})
+    assert (tmp_path / "model.zip").exists() and json.loads((tmp_path / "config.json").read_text())["algo"] == algo
+    loaded = {"ppo": sb3.PPO, "sac": sb3.SAC}[algo].load(tmp_path / "model.zip", device="cpu")
+    obs, _ = make_env("riskwarn/Intersection-v0").reset(seed=0)
+    np.testing.assert_allclose(loaded.predict(obs, deterministic=True)[0], model.predict(obs, deterministic=True)[0])
+    monitor = list((tmp_path / "monitor").glob("*.monitor.csv"))
+    assert monitor
+    with monitor[0].open() as f:
+        next(f)  # the Monitor header line
+        header = next(csv.reader(f))
+    assert {"r", "l", "crashed", "warning_tp", "warning_fp", "baseline_fp"} <= set(header)
+
+
+def test_reward_variants_penalize_warnings():
+    plain = make_env("riskwarn/Following-v0")
+    penalized = make_env("riskwarn/Following-v0", reward="personalized_penalty", warning_penalty=0.5)
+    for env in (plain, penalized):
+        env.reset(seed=1)
+    hold = np.array([1.0 / 3.0], np.float32)  # 0 m/s²: keep the speed into the braking lead
+    cuts = []
+    for _ in range(40):
+        _, r0, *_, i0 = plain.step(hold)
+        _, r1, *_, i1 = penalized.step(hold)
+        assert i0["warning"] == i1["warning"]
+        assert r1 == pytest.approx(r0 - (0.5 if i1["warning"] else 0.0))
+        cuts.append(i1["reward_warning_penalty"])
+    assert min(cuts) == -0.5  # it warned at least once
+
+
+def test_policy_may_or_may_not_observe_the_warnings():
+    assert make_env("riskwarn/Following-v0").observation_space.shape == (31,)
+    assert make_env("riskwarn/Following-v0", observe_warnings=False).observation_space.shape == (24,)
+    with pytest.raises(ConfigError, match="reward='bonus' is not allowed"):
+        make_env("riskwarn/Following-v0", reward="bonus")
+    with pytest.raises(ConfigError, match="wrap the env in RiskWarningObservation first"):
+        WarningPenaltyReward(gym.make("riskwarn/Following-v0")).reset(seed=0)
+    assert isinstance(make_env("riskwarn/Following-v0"), RiskWarningObservation)
+
+
+def test_hyperparameters_are_rl_zoo_style():
+    hp = load_hyperparameters("ppo", "riskwarn/Following-v0")
+    assert hp["policy"] == "MlpPolicy" and hp["n_timesteps"] == 1e5 and hp["reward"] == "env"
+    with pytest.raises(ConfigError, match="has no block for 'CartPole-v1'"):
+        load_hyperparameters("ppo", "CartPole-v1")
+    assert train_main(["--env", "CartPole-v1", "--algo", "ppo"]) == 2
+
+
+def test_compare_writes_the_table_for_planners_baselines_and_a_trained_policy(tmp_path):
+    train(
+        "riskwarn/Following-v0",
+        "ppo",
+        tmp_path / "m",
+        overrides={"n_timesteps": 128, "n_steps": 64, "batch_size": 64, "n_epochs": 1, "n_envs": 2},
+    )
+    drivers = ["risk_maps:1.0", "risk_maps:0.04", "idm", "constant", "random", str(tmp_path / "m" / "model.zip")]
+    rows = compare(drivers, ["riskwarn/Following-v0"], [0])
+    by = {r["driver"]: r for r in rows}
+    assert set(by) == set(drivers)
+    assert by["risk_maps:1.0"]["risk_factor_est"] > by["risk_maps:0.04"]["risk_factor_est"]
+    assert by["constant"]["crash_rate"] == 1.0 and by["risk_maps:1.0"]["crash_rate"] == 0.0
+    out = tmp_path / "cmp"
+    assert (
+        compare_main(["--drivers", "idm", "--envs", "riskwarn/Intersection-v0", "--seeds", "1", "--out", str(out)]) == 0
+    )
+    assert (
+        out.with_suffix(".csv").exists() and "| riskwarn/Intersection-v0 | idm |" in out.with_suffix(".md").read_text()
+    )
+    assert compare_main(["--drivers", "nobody", "--seeds", "1", "--out", str(out)]) == 2
