@@ -65,6 +65,8 @@ class RiskWarnEnv(AbstractEnv):
         self._reward_terms = self._zero_reward_terms()
         self._scene_key: tuple = ()
         self._scene: Scene | None = None
+        self._arc_key: tuple = ()
+        self._arc = 0.0
         super().__init__(config=None, render_mode=render_mode)
 
     # -- configuration ---------------------------------------------------------------------------
@@ -134,6 +136,7 @@ class RiskWarnEnv(AbstractEnv):
         self.scene_builder = SceneBuilder(self.road.network)
         self._ego_path = PathSet([self.scene_builder.path(self.vehicle)])
         self._scene_key = ()
+        self._arc_key = ()
 
     def _create_scenario(self) -> None:
         raise NotImplementedError
@@ -170,8 +173,12 @@ class RiskWarnEnv(AbstractEnv):
 
     # -- ego progress, reward, termination, info ------------------------------------------------
     def ego_arc_m(self) -> float:
-        """Arc length of the ego along its route [m]."""
-        return float(self._ego_path.project(np.asarray(self.vehicle.position, dtype=float)[None])[0][0])
+        """Arc length of the ego along its route [m] (computed once per simulation frame)."""
+        key = (id(self.road), self.steps)
+        if self._arc_key != key:
+            self._arc = float(self._ego_path.project(np.asarray(self.vehicle.position, dtype=float)[None])[0][0])
+            self._arc_key = key
+        return self._arc
 
     def distance_to_goal_m(self) -> float:
         """Remaining distance to the goal along the route [m] (0 once reached)."""
