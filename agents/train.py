@@ -21,7 +21,16 @@ from riskwarn_env.validation import ConfigError, check_choice
 
 ALGOS = ("ppo", "sac")
 CONFIG_DIR = Path(__file__).resolve().parents[1] / "configs"
-EPISODE_KEYWORDS = ("crashed", "warning_tp", "warning_fp", "baseline_tp", "baseline_fp", "ttc_tp", "ttc_fp")
+EPISODE_KEYWORDS = (
+    "crashed",
+    "warning_warned_steps",
+    "baseline_warned_steps",
+    "ttc_warned_steps",
+    "warning_fp",
+    "warning_fn",
+    "baseline_fp",
+    "baseline_fn",
+)
 ENV_KEYS = ("n_timesteps", "policy", "n_envs", "vec_env", "reward", "warning_penalty", "observe_warnings", "env_kwargs")
 
 

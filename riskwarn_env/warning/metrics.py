@@ -45,6 +45,7 @@ class EpisodeWarnings:
         self.first_warning_s: dict[str, float] = {s: math.nan for s in SYSTEMS}
         self.first_wanted_s = math.nan
         self.wanted_any = False
+        self.warned_steps = {s: 0 for s in SYSTEMS}
 
     def add(self, time_s: float, wanted: bool | None, warned: dict[str, bool]) -> None:
         """Record one step at ``time_s``: the driver's wish (None: unknown, nothing counted) and each warning."""
@@ -52,6 +53,7 @@ class EpisodeWarnings:
             self.wanted_any = True
             self.first_wanted_s = time_s
         for system in SYSTEMS:
+            self.warned_steps[system] += int(warned[system])
             if wanted is not None:
                 self.steps[system].add(wanted, warned[system])
             if warned[system] and math.isnan(self.first_warning_s[system]):
@@ -60,6 +62,10 @@ class EpisodeWarnings:
     def counters(self) -> dict[str, int]:
         """Flat cumulative counts (``warning_tp``, ``baseline_fn``, ``ttc_tn`` and the rest)."""
         return {f"{s}_{k}": v for s in SYSTEMS for k, v in self.steps[s].counts.items()}
+
+    def warned(self) -> dict[str, int]:
+        """Steps each system warned so far, with or without ground truth (``warning_warned_steps``, …)."""
+        return {f"{s}_warned_steps": n for s, n in self.warned_steps.items()}
 
     def summary(self) -> dict[str, float | int | bool | str]:
         """Episode-level outcome per system, lead times and the wish (flat, fixed types)."""

@@ -16,7 +16,9 @@ Per-step info keys (fixed Python types, present from ``reset()`` on): ``risk_fac
 ``estimate_undetermined`` (bool), ``warning_risk_factor`` (float), ``warning_signal`` (float),
 ``warning`` (bool), ``baseline_signal`` (float), ``baseline_warning`` (bool), ``ttc`` (float),
 ``ttc_warning`` (bool), ``has_ground_truth`` (bool), ``driver_risk_factor`` (float, NaN if unknown),
-``wanted_warning`` (bool) and the cumulative episode counters ``warning_tp`` … ``ttc_tn`` (int). On
+``wanted_warning`` (bool), the cumulative episode counters ``warning_tp`` … ``ttc_tn`` (int) and the
+steps each system warned so far ``warning_warned_steps``, ``baseline_warned_steps``,
+``ttc_warned_steps`` (int, counted with or without ground truth). On
 the last step only: ``warning_episode`` (dict, see :meth:`WarningSystem.episode_summary`).
 
 The profile (``wrapper.profile``) persists across resets: an episode's estimates enter it when the
@@ -59,6 +61,7 @@ STEP_INFO_KEYS = {
     "driver_risk_factor": float,
     "wanted_warning": bool,
     **{f"{s}_{k}": int for s in SYSTEMS for k in ("tp", "fp", "fn", "tn")},
+    **{f"{s}_warned_steps": int for s in SYSTEMS},
 }
 """Every per-step info key the wrapper writes, with its Python type."""
 EPISODE_KEY = "warning_episode"
@@ -233,6 +236,7 @@ class RiskWarningObservation(
             wanted_warning=bool(step.wanted_warning),
         )
         info.update(self.system.episode.counters())
+        info.update(self.system.episode.warned())
         if done:
             info[EPISODE_KEY] = self.system.end_episode()
         return self.observation(obs), info

@@ -36,7 +36,7 @@ def test_train_save_load_with_tiny_budgets(tmp_path, algo, vec_env):
     with monitor[0].open() as f:
         next(f)  # the Monitor header line
         header = next(csv.reader(f))
-    assert {"r", "l", "crashed", "warning_tp", "warning_fp", "baseline_fp"} <= set(header)
+    assert {"r", "l", "crashed", "warning_warned_steps", "baseline_warned_steps", "warning_fp"} <= set(header)
 
 
 def test_reward_variants_penalize_warnings():

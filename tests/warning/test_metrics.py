@@ -33,6 +33,7 @@ def test_step_counts_on_a_hand_built_sequence():
     assert s["warning_lead_time_s"] == pytest.approx(-0.1)
     assert s["baseline_lead_time_s"] == pytest.approx(0.2)
     assert math.isnan(s["ttc_lead_time_s"])
+    assert ep.warned() == {"warning_warned_steps": 3, "baseline_warned_steps": 4, "ttc_warned_steps": 0}
 
 
 def test_episode_outcomes_without_a_wish():
@@ -50,6 +51,7 @@ def test_unknown_wish_counts_nothing_but_keeps_warning_times():
     ep.add(0.0, None, {"warning": True, "baseline": False, "ttc": False})
     assert sum(ep.counters().values()) == 0
     assert ep.summary()["warning_warned_any"] is True
+    assert ep.warned()["warning_warned_steps"] == 1
 
 
 def test_confusion_counter_returns_the_outcome():
