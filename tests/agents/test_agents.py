@@ -94,3 +94,16 @@ def test_compare_writes_the_table_for_planners_baselines_and_a_trained_policy(tm
         out.with_suffix(".csv").exists() and "| riskwarn/Intersection-v0 | idm |" in out.with_suffix(".md").read_text()
     )
     assert compare_main(["--drivers", "nobody", "--seeds", "1", "--out", str(out)]) == 2
+
+
+@pytest.mark.parametrize("env_id", ["riskwarn/Following-v0", "riskwarn/Intersection-v0"])
+def test_committed_models_load_and_drive_without_crashing(env_id):
+    from pathlib import Path
+
+    models = Path(__file__).parents[2] / "models"
+    name = env_id.split("/")[-1]
+    drivers = [str(models / f"ppo_{name}_{reward}" / "model.zip") for reward in ("env", "personalized_penalty")]
+    rows = compare(drivers, [env_id], [2000, 2001])
+    assert all(r["crash_rate"] == 0.0 for r in rows)
+    plain, penalized = rows
+    assert penalized["personalized_warnings"] < plain["personalized_warnings"]
