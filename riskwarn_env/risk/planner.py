@@ -88,6 +88,8 @@ class Plan:
 class RiskMapsPlanner:
     """Gaussian collision risk + survival analysis behaviour planner (Risk Maps).
 
+    A planner reuses its work buffers between calls: use one planner per thread.
+
     Args:
         config: a :class:`RiskMapsConfig`, a mapping of its fields, or None for the defaults.
         **overrides: fields that replace those of ``config``.
