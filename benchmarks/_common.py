@@ -3,12 +3,14 @@
 from __future__ import annotations
 
 import datetime
+import json
 import os
 import platform
 import subprocess
 import time
 from collections.abc import Callable
 from importlib import metadata
+from pathlib import Path
 
 
 def _version(name: str) -> str | None:
@@ -50,3 +52,11 @@ def steps_per_second(env, choose: Callable, seconds: float, seed: int = 0) -> fl
             seed += 1
             env.reset(seed=seed)
     return steps / elapsed
+
+
+def write_result(path: str | Path, result: dict) -> Path:
+    """Write a benchmark result as indented JSON (creating the directory)."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(json.dumps(result, indent=2) + "\n")
+    return path

@@ -11,7 +11,6 @@ Usage: ``python benchmarks/bench_env_step.py [--seconds 3] [--repeat 3] [--out b
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 from pathlib import Path
 
@@ -19,7 +18,7 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import gymnasium as gym
-from _common import machine_info, steps_per_second
+from _common import machine_info, steps_per_second, write_result
 
 import riskwarn_env
 from riskwarn_env.action_mapping import acceleration_to_action
@@ -79,9 +78,7 @@ def main() -> None:
         "targets": targets,
         "machine": machine_info(),
     }
-    out = Path(args.out)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    out.write_text(json.dumps(result, indent=2) + "\n")
+    out = write_result(args.out, result)
     for name, row in rows.items():
         print(f"{name:55s} {row['steps_per_s_median']:8.1f} steps/s")
     for t in targets:

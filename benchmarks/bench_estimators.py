@@ -20,7 +20,7 @@ from pathlib import Path
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from _common import machine_info
+from _common import machine_info, write_result
 
 FAMILIES = ("riskwarn/Following-v0", "riskwarn/Intersection-v0")
 RISK_FACTORS = (1.0, 0.75, 0.5, 0.2, 0.04)
@@ -95,9 +95,7 @@ def main() -> None:
         "wall_time_s": round(time.perf_counter() - start, 1),
         "machine": machine_info(),
     }
-    out = Path(args.out)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    out.write_text(json.dumps(result, indent=2) + "\n")
+    out = write_result(args.out, result)
     for r in rows:
         print(r["env_id"], r["risk_factor"], {name: r[name]["estimate"] for name in ESTIMATORS})
     print("mean |error|:", json.dumps(mae))

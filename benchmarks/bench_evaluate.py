@@ -16,7 +16,7 @@ import time
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from _common import machine_info
+from _common import machine_info, write_result
 
 from riskwarn_env.evaluation import evaluate, load_evaluation_config
 
@@ -55,9 +55,7 @@ def main() -> None:
         "identical_summaries": len(set(summaries)) == 1,
         "machine": machine_info(),
     }
-    out = Path(args.out)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    out.write_text(json.dumps(result, indent=2) + "\n")
+    out = write_result(args.out, result)
     print(f"identical summaries across worker counts: {result['identical_summaries']}; wrote {out}")
 
 

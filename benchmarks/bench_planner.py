@@ -12,7 +12,6 @@ Usage: ``python benchmarks/bench_planner.py [--out benchmarks/results/planner.js
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 import timeit
 from pathlib import Path
@@ -20,7 +19,7 @@ from pathlib import Path
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from _common import machine_info
+from _common import machine_info, write_result
 
 from riskwarn_env.risk import RiskMapsConfig, RiskMapsPlanner, Scene, gaussian_overlap
 from riskwarn_env.risk.demo_scenes import multi_lane_scene
@@ -109,9 +108,7 @@ def main() -> None:
         "targets": targets,
         "machine": machine_info(),
     }
-    out = Path(args.out)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    out.write_text(json.dumps(result, indent=2) + "\n")
+    out = write_result(args.out, result)
     for t in targets:
         print(("MET   " if t["met"] else "MISSED"), {k: v for k, v in t.items() if k != "met"})
     print(f"wrote {out}")

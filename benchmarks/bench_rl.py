@@ -21,7 +21,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 sys.path.insert(0, str(ROOT))
-from _common import machine_info  # noqa: E402
+from _common import machine_info, write_result  # noqa: E402
 
 ENV_IDS = ("riskwarn/Following-v0", "riskwarn/Intersection-v0")
 REWARDS = ("env", "personalized_penalty")
@@ -91,9 +91,7 @@ def main() -> None:
         "checks": checks,
         "machine": machine_info(),
     }
-    path = Path(args.out)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    path.write_text(json.dumps(out, indent=2) + "\n")
+    write_result(args.out, out)
     print(json.dumps({"results": results, "checks": checks}, indent=2))
 
 

@@ -20,7 +20,7 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import gymnasium as gym
-from _common import machine_info, steps_per_second
+from _common import machine_info, steps_per_second, write_result
 
 import riskwarn_env
 from riskwarn_env.drivers import RiskMapsDriver
@@ -108,9 +108,7 @@ def main() -> None:
         "rows": rows,
         "machine": machine_info(),
     }
-    out = Path(args.out)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    out.write_text(json.dumps(result, indent=2) + "\n")
+    out = write_result(args.out, result)
     for name, row in rows.items():
         print(f"{name:70s} {json.dumps({k: v for k, v in row.items() if k != 'runs'})}")
     print(f"wrote {out}")

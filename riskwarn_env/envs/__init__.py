@@ -5,7 +5,11 @@ from riskwarn_env.envs.config import EnvConfig, FollowingConfig, IntersectionCon
 from riskwarn_env.envs.following import FollowingEnv
 from riskwarn_env.envs.intersection import IntersectionCrossingEnv
 
+ENV_CONFIG_CLASSES = {"riskwarn/Following-v0": FollowingConfig, "riskwarn/Intersection-v0": IntersectionConfig}
+"""The config class of every registered id."""
+
 __all__ = [
+    "ENV_CONFIG_CLASSES",
     "EnvConfig",
     "FollowingConfig",
     "FollowingEnv",

@@ -132,9 +132,8 @@ class EvaluationConfig:
                 raise ConfigError(f"{key} keys {unknown} are not env ids; valid: {sorted(ENV_IDS)}")
         WarningConfig.from_dict(self.warning_config)  # validated here, built again where used
         RiskMapsConfig.from_dict(self.planner_config)
-        from riskwarn_env.envs import FollowingConfig, IntersectionConfig
+        from riskwarn_env.envs import ENV_CONFIG_CLASSES as classes
 
-        classes = {"riskwarn/Following-v0": FollowingConfig, "riskwarn/Intersection-v0": IntersectionConfig}
         for family in families:
             classes[family].from_dict(self.env_config.get(family)).updated(self.warning_env_config.get(family))
 

@@ -32,14 +32,13 @@ class Job:
 
 def env_config_for(family: str, phase: str, settings: dict[str, Any]) -> dict[str, Any] | None:
     """The env config of ``family`` in ``phase``: ``env_config``, plus ``warning_env_config`` in phase 2."""
-    from riskwarn_env.envs import FollowingConfig, IntersectionConfig
+    from riskwarn_env.envs import ENV_CONFIG_CLASSES
 
     base = settings["env_config"].get(family) or {}
     extra = settings.get("warning_env_config", {}).get(family) if phase == "warning" else None
     if not extra:
         return base or None
-    cls = {"riskwarn/Following-v0": FollowingConfig, "riskwarn/Intersection-v0": IntersectionConfig}[family]
-    return cls.from_dict(base).updated(extra).to_dict()
+    return ENV_CONFIG_CLASSES[family].from_dict(base).updated(extra).to_dict()
 
 
 def _make_env(job: Job, settings: dict[str, Any]):
