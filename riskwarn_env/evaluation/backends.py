@@ -25,10 +25,16 @@ __all__ = ["Progress", "run_jobs"]
 
 
 class Progress:
-    """A progress bar on stderr (tqdm): episodes done / total, rate and ETA."""
+    """A progress bar on stderr (tqdm): episodes done / total, rate and ETA.
+
+    On a terminal it redraws in place; into a file or a CI log (not a TTY) it writes a line at most every
+    30 s, so logs stay readable.
+    """
 
     def __init__(self, label: str, total: int, stream=None) -> None:
-        self.bar = tqdm(total=total, desc=label, unit="episode", file=sys.stderr if stream is None else stream)
+        stream = sys.stderr if stream is None else stream
+        interactive = bool(getattr(stream, "isatty", lambda: False)())
+        self.bar = tqdm(total=total, desc=label, unit="episode", file=stream, mininterval=0.1 if interactive else 30.0)
 
     def advance(self) -> None:
         """Count one finished episode."""
@@ -64,8 +70,12 @@ def run_jobs(
     workers: int = 1,
     ray_address: str | None = None,
     progress: Progress | None = None,
+    runner: Callable[[Any, Any], dict[str, Any]] = run_job,
 ) -> None:
-    """Run ``jobs`` on ``backend`` and hand each result row to ``on_result`` as it arrives."""
+    """Run ``jobs`` on ``backend`` and hand each result row to ``on_result`` as it arrives.
+
+    ``runner(job, config)`` runs one job (a picklable top-level function; the paper protocol's by default).
+    """
 
     def deliver(row: dict[str, Any]) -> None:
         on_result(row)
@@ -76,22 +86,22 @@ def run_jobs(
         return
     if backend == "serial":
         for job in jobs:
-            deliver(run_job(job, config))
+            deliver(runner(job, config))
     elif backend == "process":
         with ProcessPoolExecutor(max_workers=workers, initializer=exit_with_parent, initargs=(os.getpid(),)) as pool:
-            pending = {pool.submit(run_job, job, config) for job in jobs}
+            pending = {pool.submit(runner, job, config) for job in jobs}
             while pending:
                 finished, pending = wait(pending, return_when=FIRST_COMPLETED)
                 for future in finished:
                     deliver(future.result())
     elif backend == "ray":
-        _run_ray(jobs, config, deliver, workers, ray_address)
+        _run_ray(jobs, config, deliver, workers, ray_address, runner)
     else:
         raise ConfigError(f"backend={backend!r} is not allowed; choose one of ['serial', 'process', 'ray']")
 
 
 def _run_ray(
-    jobs: Sequence[Job], config: EvaluationConfig, deliver: Callable, workers: int, ray_address: str | None
+    jobs: Sequence[Any], config: Any, deliver: Callable, workers: int, ray_address: str | None, runner: Callable
 ) -> None:
     try:
         import ray
@@ -102,7 +112,7 @@ def _run_ray(
         kwargs: dict[str, Any] = {"address": ray_address} if ray_address else {"num_cpus": workers}
         ray.init(include_dashboard=False, log_to_driver=False, logging_level="ERROR", **kwargs)
     try:
-        remote = ray.remote(num_cpus=1)(run_job)
+        remote = ray.remote(num_cpus=1)(runner)
         config_ref = ray.put(config)
         pending = [remote.remote(job, config_ref) for job in jobs]
         while pending:

@@ -72,7 +72,7 @@ def _estimation_episode(job: Job, config: EvaluationConfig) -> dict[str, Any]:
     for name, system in systems.items():
         profile = system.profile
         out["estimators"][name] = {
-            "risk_factor_est": float(system.estimator.personalized(profile)) if profile.count() else math.nan,
+            "risk_factor_est": float(system.estimator.estimate(profile)) if profile.count() else math.nan,
             "risk_factor_est_all": profile.mean(determined_only=False),
             "determined_steps": profile.count(),
             "profile": profile.to_dict(),  # pooled over a type's drives for phase 2

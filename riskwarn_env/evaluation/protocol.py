@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import json
 import math
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -22,7 +23,7 @@ import numpy as np
 
 from riskwarn_env.evaluation.backends import Progress, run_jobs
 from riskwarn_env.evaluation.config import EvaluationConfig
-from riskwarn_env.evaluation.episodes import Job
+from riskwarn_env.evaluation.episodes import Job, run_job
 from riskwarn_env.evaluation.report import write_outputs
 from riskwarn_env.evaluation.stats import mcnemar_exact, wilson_interval
 from riskwarn_env.evaluation.store import ResultStore
@@ -56,7 +57,10 @@ def _check_out_dir(config: EvaluationConfig, out: Path) -> None:
         raise ConfigError(f"cannot write to --out {str(out)!r}: {err.strerror or err}") from None
 
 
-def _run_phase(label: str, jobs: list[Job], store: ResultStore, config: EvaluationConfig, show_progress: bool) -> None:
+def _run_phase(
+    label: str, jobs: list, store: ResultStore, config: Any, show_progress: bool, runner: Callable = run_job
+) -> None:
+    """Run the ``jobs`` not in ``store`` yet (each row stored as it arrives), with a progress bar."""
     todo = [j for j in jobs if j.key not in store]
     progress = Progress(label, len(todo)) if show_progress and todo else None
     try:
@@ -68,6 +72,7 @@ def _run_phase(label: str, jobs: list[Job], store: ResultStore, config: Evaluati
             workers=config.workers,
             ray_address=config.ray_address,
             progress=progress,
+            runner=runner,
         )
     finally:
         if progress is not None:

@@ -256,12 +256,16 @@ class InterpolationEstimator:
         profile.add(estimate)
         return estimate
 
-    def personalized(self, profile: DriverProfile) -> float:
-        """The profile's α̂: fixed, else the mean over determined steps, else α_norm."""
-        if profile.fixed_risk_factor is not None:
-            return profile.fixed_risk_factor
+    def estimate(self, profile: DriverProfile) -> float:
+        """The profile's estimate: the mean over determined steps (α_norm before any)."""
         mean = profile.mean(determined_only=True)
         return self.config.risk_factor_normal if np.isnan(mean) else mean
+
+    def personalized(self, profile: DriverProfile) -> float:
+        """The α̂ the warning uses: fixed, else :meth:`estimate`."""
+        if profile.fixed_risk_factor is not None:
+            return profile.fixed_risk_factor
+        return self.estimate(profile)
 
 
 class PosteriorEstimator:
@@ -306,39 +310,45 @@ class PosteriorEstimator:
         return estimate
 
     def interval(self, profile: DriverProfile, mass: float = 0.9) -> tuple[float, float]:
-        """The central credible interval of α on the grid holding ``mass`` (the whole grid without data)."""
+        """The narrowest interval of grid points holding ``mass`` (highest density; the whole grid without data)."""
         if profile.log_likelihood is not None:
             profile.check_grid(self.risk_factors)
-        return _central_interval(self.risk_factors, self.posterior(profile), mass)
+        return _shortest_interval(self.risk_factors, self.posterior(profile), mass)
 
-    def personalized(self, profile: DriverProfile) -> float:
-        """The profile's α̂: fixed, else the posterior mean (α_norm before any determined step)."""
-        if profile.fixed_risk_factor is not None:
-            return profile.fixed_risk_factor
+    def estimate(self, profile: DriverProfile) -> float:
+        """The posterior mean (α_norm before any determined step)."""
         if profile.log_likelihood is None:
             return self.config.risk_factor_normal
         profile.check_grid(self.risk_factors)
         return float(self.posterior(profile) @ self.risk_factors)
 
+    def personalized(self, profile: DriverProfile) -> float:
+        """The α̂ the warning uses: fixed, else :meth:`estimate`."""
+        if profile.fixed_risk_factor is not None:
+            return profile.fixed_risk_factor
+        return self.estimate(profile)
+
 
 ROBUST_ALPHA_GRID = np.round(np.linspace(0.04, 1.0, 49), 4)
-"""The robust estimator's α values (every 0.02): continuous α, the plans interpolated between the planned grid."""
-ROBUST_SIGMA_MPS2 = (0.1, 0.2, 0.4, 0.8, 1.6)
-"""The robust estimator's noise scales of the applied acceleration around a plan [m/s²] (marginalised)."""
+"""The robust estimator's α values (every 0.02): α is continuous, its plans a mixture of the planned grid's."""
+ROBUST_SIGMA_MPS2 = (0.02, 0.05, 0.1, 0.2, 0.4, 0.8, 1.6)
+"""The robust estimator's noise scales of the applied acceleration around a plan [m/s²] (marginalised; the
+smallest lets a driver who follows a plan exactly be told apart from one who does not)."""
 
 
 class RobustEstimator:
     """A posterior over (α, reaction time τ, noise scale σ) that survives drivers unlike the planner.
 
-    Every step the warning system plans the ``posterior_grid``; the plans are interpolated linearly in α onto
-    :data:`ROBUST_ALPHA_GRID`. A driver with reaction time τ = k decision steps applies the plan of k steps ago
-    (the estimator keeps this episode's plans, k ≤ ``robust_max_reaction_time_s``); its deviation from that
-    plan is Student-t with ``robust_dof`` degrees of freedom and scale σ (:data:`ROBUST_SIGMA_MPS2`, unknown,
-    marginalised). Deviations are correlated in time, so each step's log-likelihood counts
-    step / ``robust_correlation_time_s`` (an effective sample size). Uniform priors; the evidence accumulates
-    in the profile over drives (its ``grid`` holds the α of every (α, τ, σ) cell). α̂ is the posterior mean of
-    α, :meth:`interval` its credible interval. Steps whose plans span less than the tolerance (over α, for
-    every τ) carry no information and are not accumulated.
+    Every step the warning system plans the ``posterior_grid``; an α of :data:`ROBUST_ALPHA_GRID` between
+    two planned risk factors applies one of their two plans (see :meth:`_log_density`). A driver with
+    reaction time τ = k decision steps applies the plan of k steps ago (the estimator keeps this episode's
+    plans, k ≤ ``robust_max_reaction_time_s``); its deviation from that plan is Student-t with ``robust_dof``
+    degrees of freedom and scale σ (:data:`ROBUST_SIGMA_MPS2`, unknown, marginalised). Deviations are
+    correlated in time, so each step's log-likelihood counts step / ``robust_correlation_time_s`` (an
+    effective sample size). Uniform priors; the evidence accumulates in the profile over drives (its
+    ``grid`` holds the α of every (α, τ, σ) cell). α̂ is the posterior mean of α, :meth:`interval` its
+    highest-density credible interval. Steps whose plans span less than the tolerance (over α, for every τ)
+    carry no information and are not accumulated.
     """
 
     def __init__(self, config: WarningConfig) -> None:
@@ -346,7 +356,7 @@ class RobustEstimator:
         self.risk_factors = np.asarray(config.posterior_grid)
         self.alpha_grid = ROBUST_ALPHA_GRID
         self.sigmas = np.asarray(ROBUST_SIGMA_MPS2)
-        self._interp = _interpolation_matrix(self.risk_factors, self.alpha_grid)  # (P, A)
+        self._below, self._log_w = _mixture_weights(self.risk_factors, self.alpha_grid)
         self.start_episode()
 
     def start_episode(self) -> None:
@@ -377,10 +387,7 @@ class RobustEstimator:
         if np.all(np.ptp(plans, axis=1) < cfg.undetermined_tolerance_mps2):
             estimate = StepEstimate(cfg.risk_factor_normal, True)
         else:
-            expected = plans @ self._interp  # (T, A): the plan of each α and reaction time
-            residual = float(applied_mps2) - expected.T[:, :, None]  # (A, T, 1)
-            nu, sigma = cfg.robust_dof, self.sigmas[None, None, :]
-            log_density = -0.5 * (nu + 1.0) * np.log1p((residual / sigma) ** 2 / nu) - np.log(sigma)
+            log_density = self._log_density(plans, float(applied_mps2))
             weight = min(1.0, step_s / cfg.robust_correlation_time_s)
             grid = self.cells_alpha(step_s)
             if profile.log_likelihood is None:
@@ -392,6 +399,19 @@ class RobustEstimator:
             estimate = StepEstimate(float(self._alpha_marginal(profile) @ self.alpha_grid), False)
         profile.add(estimate)
         return estimate
+
+    def _log_density(self, plans: np.ndarray, applied: float) -> np.ndarray:
+        """Log-likelihood of the applied acceleration for every (α, τ, σ) cell, shape (A, T, S).
+
+        A planner picks one of finitely many behaviours, so its plan is a step function of α: between two
+        planned risk factors g_i < α < g_{i+1} the driver applies the plan of g_i or of g_{i+1}, with
+        probabilities linear in α (a mixture; the mean of the two plans is rarely anyone's plan).
+        """
+        nu, sigma = self.config.robust_dof, self.sigmas[None, None, :]
+        residual = applied - plans.T[:, :, None]  # (P, T, 1)
+        at_grid = -0.5 * (nu + 1.0) * np.log1p((residual / sigma) ** 2 / nu) - np.log(sigma)  # (P, T, S)
+        lo, hi = at_grid[self._below], at_grid[self._below + 1]  # (A, T, S)
+        return np.logaddexp(self._log_w[0][:, None, None] + lo, self._log_w[1][:, None, None] + hi)
 
     def alpha_posterior(self, profile: DriverProfile) -> np.ndarray:
         """The posterior over :data:`ROBUST_ALPHA_GRID`, τ and σ marginalised (uniform without data)."""
@@ -421,8 +441,10 @@ class RobustEstimator:
         return w / w.sum()
 
     def interval(self, profile: DriverProfile, mass: float = 0.9) -> tuple[float, float]:
-        """The central credible interval of α holding ``mass`` (the whole range without data)."""
-        return _central_interval(self.alpha_grid, self.alpha_posterior(profile), mass)
+        """The narrowest interval of α holding ``mass`` (highest density; the whole range without data)."""
+        lo, hi = _shortest_interval(self.alpha_grid, self.alpha_posterior(profile), mass)
+        half = 0.5 * (self.alpha_grid[1] - self.alpha_grid[0])  # a grid value stands for α within half a step
+        return round(max(lo - half, float(self.alpha_grid[0])), 4), round(min(hi + half, float(self.alpha_grid[-1])), 4)
 
     def estimate(self, profile: DriverProfile) -> float:
         """The posterior mean of α (α_norm before any determined step)."""
@@ -444,23 +466,29 @@ class RobustEstimator:
         return self.estimate(profile)
 
 
-def _central_interval(grid: np.ndarray, posterior: np.ndarray, mass: float) -> tuple[float, float]:
-    """The grid points where the posterior's CDF first reaches (1 − mass)/2 and (1 + mass)/2."""
-    cdf = np.cumsum(posterior)
-    ends = np.searchsorted(cdf, [(1.0 - mass) / 2.0, (1.0 + mass) / 2.0])
-    lo, hi = (grid[min(int(i), len(grid) - 1)] for i in ends)
-    return float(lo), float(hi)
+def _shortest_interval(grid: np.ndarray, posterior: np.ndarray, mass: float) -> tuple[float, float]:
+    """The narrowest [grid_i, grid_j] holding at least ``mass``.
+
+    The highest-density interval of a unimodal posterior; unlike the central interval it contains a mode at
+    the end of the range (a driver at α = 1 or 0.04).
+    """
+    cdf = np.concatenate([[0.0], np.cumsum(posterior)])
+    target = cdf[:-1] + mass * cdf[-1] - 1e-12
+    last = np.searchsorted(cdf, target, side="left") - 1  # the first j with cdf[j+1] >= cdf[i] + mass
+    first = np.flatnonzero(last < len(grid))
+    if not len(first):
+        return float(grid[0]), float(grid[-1])
+    width = grid[last[first]] - grid[first]
+    i = first[np.argmin(width)]
+    return float(grid[i]), float(grid[last[i]])
 
 
-def _interpolation_matrix(xs: np.ndarray, at: np.ndarray) -> np.ndarray:
-    """W with ``values @ W`` = np.interp(at, xs, values) for every row of values (linear, clamped)."""
+def _mixture_weights(xs: np.ndarray, at: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """For each of ``at``: the index i of the grid cell [xs_i, xs_i+1] and log([1 − f, f]), f its position."""
     idx = np.clip(np.searchsorted(xs, at, side="right") - 1, 0, len(xs) - 2)
     frac = np.clip((at - xs[idx]) / (xs[idx + 1] - xs[idx]), 0.0, 1.0)
-    w = np.zeros((len(xs), len(at)))
-    cols = np.arange(len(at))
-    w[idx, cols] = 1.0 - frac
-    w[idx + 1, cols] += frac
-    return w
+    with np.errstate(divide="ignore"):
+        return idx, np.log(np.stack([1.0 - frac, frac]))
 
 
 def make_estimator(config: WarningConfig) -> InterpolationEstimator | PosteriorEstimator | RobustEstimator:

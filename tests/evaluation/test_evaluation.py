@@ -220,3 +220,16 @@ def test_the_progress_bar_counts_episodes_on_stderr(tmp_path, capsys):
     assert "estimation" in err and "warnings" in err and "3/3" in err and "episode" in err
     evaluate(tiny(families=["riskwarn/Following-v0"]), tmp_path, show_progress=True)  # resumed: nothing to do
     assert capsys.readouterr().err == ""
+
+
+def test_the_progress_bar_does_not_flood_a_log():
+    """Into a file (a CI log) the bar writes its start and its end, not a line per episode."""
+    import io
+
+    from riskwarn_env.evaluation.backends import Progress
+
+    log = io.StringIO()
+    bar = Progress("estimation", 500, log)
+    for _ in range(500):
+        bar.advance()
+    assert log.getvalue().count("\r") <= 3 and "500/500" in log.getvalue()

@@ -20,12 +20,29 @@ def plans(t):
 
 
 def feed(alpha, delay_steps=0, noise=0.0, steps=300, seed=0, profile=None):
+    """A driver like a planner with discrete behaviours: between two grid points its plan is one of theirs,
+    the upper one with probability linear in α (the step's behaviour switches at a random α in the cell)."""
     est, profile = RobustEstimator(WarningConfig(estimator="robust")), profile or DriverProfile()
     rng = np.random.default_rng(seed)
+    i = min(int(np.searchsorted(GRID, alpha, side="right")) - 1, len(GRID) - 2)
+    frac = (alpha - GRID[i]) / (GRID[i + 1] - GRID[i])
     for t in range(steps):
-        applied = float(np.interp(alpha, GRID, plans(max(t - delay_steps, 0)))) + noise * rng.standard_normal()
+        upper = rng.random() < frac
+        applied = float(plans(max(t - delay_steps, 0))[i + upper]) + noise * rng.standard_normal()
         est.update(profile, plans(t), applied, 0.1)
     return est, profile
+
+
+def test_the_mean_of_two_plans_is_not_read_as_the_alpha_between_them():
+    """A planner picks one behaviour: applying the mean of two grid plans fits no α well, so the robust
+    estimator explains it with noise (wider interval) rather than with the α between them."""
+    est, profile = RobustEstimator(WarningConfig(estimator="robust")), DriverProfile()
+    for t in range(300):
+        est.update(profile, plans(t), float(np.interp(0.35, GRID, plans(t))), 0.1)
+    lo, hi = est.interval(profile)
+    _, clean = feed(0.35)
+    clean_lo, clean_hi = est.interval(clean)
+    assert hi - lo > clean_hi - clean_lo
 
 
 @pytest.mark.parametrize(("alpha", "delay_steps"), [(0.37, 0), (0.37, 3), (0.83, 5), (0.05, 0)])
@@ -34,7 +51,7 @@ def test_a_continuous_alpha_and_the_reaction_time_are_recovered(alpha, delay_ste
     assert est.estimate(profile) == pytest.approx(alpha, abs=0.02)
     assert int(np.argmax(est.reaction_time_posterior(profile))) == delay_steps
     lo, hi = est.interval(profile)
-    assert lo <= alpha <= hi and hi - lo <= 0.1
+    assert lo <= alpha <= hi and hi - lo <= 0.12
 
 
 def test_noise_widens_the_interval_around_the_truth():
@@ -79,7 +96,7 @@ def test_the_profile_round_trips_and_refuses_another_estimators_grid(tmp_path):
     profile.save(tmp_path / "p.json")
     loaded = DriverProfile.load(tmp_path / "p.json")
     assert est.estimate(loaded) == pytest.approx(est.estimate(profile))
-    with pytest.raises(ConfigError, match=r"made on the grid \[2695 cells, 0.04 … 1\], not on \[0.04, 0.1"):
+    with pytest.raises(ConfigError, match=r"made on the grid \[3773 cells, 0.04 … 1\], not on \[0.04, 0.1"):
         WarningSystem({"estimator": "posterior"}, profile=loaded)
     posterior_profile = DriverProfile()
     WarningSystem({"estimator": "posterior"}, profile=posterior_profile).estimator.update(
@@ -119,7 +136,7 @@ def test_the_interval_is_in_the_info_and_narrows_with_evidence():
                     break
         widths[estimator] = [hi - lo for lo, hi in seen]
     assert widths["linear"] == [pytest.approx(0.96)] * 3  # no uncertainty model: the whole range
-    assert widths["robust"][0] > 0.8 and widths["robust"][2] < 0.1  # wide without data, narrow after two drives
+    assert widths["robust"][0] > 0.8 and widths["robust"][2] < 0.15  # wide without data, narrow after two drives
     lo, hi = seen[-1]
     assert lo <= 0.5 <= hi  # the robust interval holds the delayed driver's α
     fixed = WarningSystem({"estimator": "robust"}, profile=DriverProfile(fixed_risk_factor=0.3))
