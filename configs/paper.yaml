@@ -1,7 +1,10 @@
-# riskwarn evaluate: the paper's two-phase protocol (Sect. IV) — the built-in default config.
-# `riskwarn evaluate` without --config runs exactly this; every key is optional (a partial update of
-# the defaults), unknown keys are rejected. Each CLI flag has its key here (--seeds, --workers, --backend,
-# --ray-address, --no-figures -> figures: false).
+# riskwarn evaluate --config configs/paper.yaml: the paper's two-phase protocol (Sect. IV) — the paper
+# reproduction (`riskwarn evaluate` without --config runs the population evaluation, configs/population.yaml).
+# Every key is optional (a partial update of EvaluationConfig's defaults, which are exactly this file),
+# unknown keys are rejected. Each CLI flag has its key here (--seeds, --workers, --backend,
+# --ray-address, --no-figures -> figures: false). A config file without `protocol` is a paper config.
+
+protocol: paper
 
 families: [riskwarn/Following-v0, riskwarn/Intersection-v0]
 driver_types: {defensive: 1.0, normal: 0.5, confident: 0.04}

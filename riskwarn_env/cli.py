@@ -1,7 +1,7 @@
 """The ``riskwarn`` command line.
 
 Subcommands:
-    evaluate  the paper's two-phase protocol over seeded families: tables (CSV, JSON, Markdown) and figures.
+    evaluate  a driver population on the calm-start families (default), or the paper's two-phase protocol.
     rollout   one episode of a Risk Maps driver with the warnings: video and paper-style figures.
     riskmap   plan in a built-in demo scene and write its Risk Map picture (PNG) and plan summary (JSON).
 
@@ -65,8 +65,31 @@ def _riskmap(args: argparse.Namespace) -> int:
     return 0
 
 
+def _report_population(summary: dict, out: Path, start: float) -> int:
+    """Print the population evaluation's headline numbers; 1 if episodes failed."""
+    for fname, scopes in summary["comparison"].items():
+        for level in ("episode", "step"):
+            comp = scopes["pooled_tests"][level]
+            op = comp["personalized_default"]
+            gaps = "  ".join(
+                f"{other} {c['fn_gap']:+.2f}" if c["fn_gap"] == c["fn_gap"] else f"{other} –"
+                for other, c in comp.items()
+                if other != "personalized_default"
+            )
+            print(
+                f"{fname:16s} {level:7s} personalized FN {op['fn_rate']:.2f} FP {op['fp_rate']:.2f}; "
+                f"FN gap (others' best at that FP − personalized): {gaps}"
+            )
+    print(f"wrote {out}/summary.json, report.md, figures/ in {time.perf_counter() - start:.0f} s")
+    failed = summary["failed_episodes"]
+    if failed:
+        print(f"riskwarn: {len(failed)} episode(s) failed (see {out}/errors.jsonl); first: {failed[0]['error']}")
+        return 1
+    return 0
+
+
 def _evaluate(args: argparse.Namespace) -> int:
-    from riskwarn_env.evaluation import evaluate, load_evaluation_config
+    from riskwarn_env.evaluation import PopulationConfig, evaluate, evaluate_population, load_evaluation_config
     from riskwarn_env.evaluation.figures import evaluation_figures
 
     config = load_evaluation_config(args.config)
@@ -82,9 +105,14 @@ def _evaluate(args: argparse.Namespace) -> int:
     }
     if args.no_figures:
         overrides["figures"] = False
+    if isinstance(config, PopulationConfig) and "seeds" in overrides:  # both phases; the closed loop within
+        n = overrides.pop("seeds")
+        overrides.update(estimation_seeds=n, warning_seeds=n, closed_loop_seeds=min(config.closed_loop_seeds, n))
     config = config.replace(**overrides)
     out = Path(args.out)
     start = time.perf_counter()
+    if isinstance(config, PopulationConfig):
+        return _report_population(evaluate_population(config, out, show_progress=not args.quiet), out, start)
     summary = evaluate(config, out, show_progress=not args.quiet)
     if config.figures:
         evaluation_figures(out, summary, config)
@@ -147,7 +175,7 @@ def _write_video(frames: list, path: Path, fps: int) -> None:
 
 
 def _rollout(args: argparse.Namespace) -> int:
-    from riskwarn_env.evaluation import load_evaluation_config, record_episode
+    from riskwarn_env.evaluation import load_paper_config, record_episode
     from riskwarn_env.evaluation.figures import estimate_figure, frames_figure, risk_maps_figure, warning_figure
     from riskwarn_env.registration import ENV_IDS
     from riskwarn_env.warning import check_driver_risk_factor
@@ -157,7 +185,7 @@ def _rollout(args: argparse.Namespace) -> int:
     check_int("--seed", args.seed, 0, 2**31 - 1)
     if args.video:
         _check_video_path(Path(args.video))
-    config = load_evaluation_config(args.config)
+    config = load_paper_config(args.config)
     if args.estimator:
         config = config.replace(warning_estimator=args.estimator, estimators=[args.estimator])
     fixed = (
@@ -203,10 +231,13 @@ def build_parser() -> argparse.ArgumentParser:
     """The argument parser of ``riskwarn``."""
     parser = argparse.ArgumentParser(prog="riskwarn", description=__doc__.splitlines()[0])
     sub = parser.add_subparsers(dest="command", required=True)
-    ev = sub.add_parser("evaluate", help="the paper's two-phase protocol: tables and figures")
-    ev.add_argument("--config", help="evaluation config YAML (default: built-in, = configs/paper.yaml)")
+    ev = sub.add_parser("evaluate", help="the population evaluation (default) or the paper's protocol")
+    ev.add_argument(
+        "--config",
+        help="evaluation config YAML (default: built-in, = configs/population.yaml; the paper: configs/paper.yaml)",
+    )
     ev.add_argument("--out", default="out/evaluate", help="output directory; rerunning resumes (default: out/evaluate)")
-    ev.add_argument("--seeds", type=int, help="seeds per family × driver type and phase (config key: seeds)")
+    ev.add_argument("--seeds", type=int, help="seeds per family × driver and phase (keys: seeds; population: *_seeds)")
     ev.add_argument("--workers", type=int, help="parallel workers (config key: workers)")
     ev.add_argument("--backend", choices=["serial", "process", "ray"], help="where episodes run (config key: backend)")
     ev.add_argument("--ray-address", help="existing Ray cluster (config key: ray_address; default: local Ray)")
@@ -223,7 +254,7 @@ def build_parser() -> argparse.ArgumentParser:
     ro.add_argument("--figures", help="directory for the episode's figures")
     ro.add_argument("--estimator", choices=["linear", "sigmoid", "posterior", "robust"], help="default: the config's")
     ro.add_argument("--profile-risk-factor", type=float, help="fix the personalized α̂ (default: learn online)")
-    ro.add_argument("--config", help="evaluation config YAML for env/warning/planner settings")
+    ro.add_argument("--config", help="paper-protocol config YAML for env/warning/planner settings (configs/paper.yaml)")
     ro.add_argument(
         "--phase",
         choices=["estimation", "warning"],

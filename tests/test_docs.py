@@ -78,6 +78,8 @@ def test_the_documented_allowed_ranges_are_the_codes():
     """Every numeric key's range in the code appears in its row of the docs' config tables."""
     from riskwarn_env.envs.config import FLOAT_RANGES, INT_RANGES
     from riskwarn_env.evaluation.config import INT_RANGES as EVAL_INT_RANGES
+    from riskwarn_env.evaluation.population_config import FLOAT_RANGES as POP_FLOAT_RANGES
+    from riskwarn_env.evaluation.population_config import INT_RANGES as POP_INT_RANGES
     from riskwarn_env.risk.config import RANGES as PLANNER_RANGES
     from riskwarn_env.warning.config import RANGES as WARNING_RANGES
 
@@ -88,7 +90,7 @@ def test_the_documented_allowed_ranges_are_the_codes():
         "risk-model.md": PLANNER_RANGES,
         "warnings.md": WARNING_RANGES,
         "environments.md": {**INT_RANGES, **FLOAT_RANGES},
-        "evaluation.md": EVAL_INT_RANGES,
+        "evaluation.md": {**EVAL_INT_RANGES, **POP_INT_RANGES, **POP_FLOAT_RANGES},
     }
     for page, ranges in tables.items():
         rows = [line for line in (ROOT / "docs" / page).read_text().splitlines() if line.startswith("| `")]

@@ -9,13 +9,14 @@ its imperfections); ``driver.wants_warning(scene)`` is its own wish for a warnin
 from riskwarn_env.drivers.base import Driver
 from riskwarn_env.drivers.idm import IDMDriver
 from riskwarn_env.drivers.imperfect import ImperfectDriver, Imperfections
-from riskwarn_env.drivers.personas import IMPERFECTION_VARIANTS, PERSONAS, Persona, make_driver
+from riskwarn_env.drivers.personas import IMPERFECTION_VARIANTS, PERSONAS, POPULATION, Persona, make_driver
 from riskwarn_env.drivers.risk_maps import DRIVER_TYPES, RISK_FACTOR_RANGE, RiskMapsDriver, risk_factor_of
 
 __all__ = [
     "DRIVER_TYPES",
     "IMPERFECTION_VARIANTS",
     "PERSONAS",
+    "POPULATION",
     "RISK_FACTOR_RANGE",
     "Driver",
     "IDMDriver",

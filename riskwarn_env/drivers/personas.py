@@ -26,7 +26,7 @@ from riskwarn_env.drivers.risk_maps import RiskMapsDriver
 from riskwarn_env.risk.config import RiskMapsConfig
 from riskwarn_env.validation import ConfigError, check_choice
 
-__all__ = ["IMPERFECTION_VARIANTS", "MODELS", "PERSONAS", "Persona", "make_driver"]
+__all__ = ["IMPERFECTION_VARIANTS", "MODELS", "PERSONAS", "POPULATION", "Persona", "make_driver"]
 
 
 @dataclasses.dataclass(frozen=True)
@@ -69,6 +69,18 @@ PERSONAS: dict[str, Persona] = {
     **{f"hdm:{name}": Persona("hdm", dict(p), dict(HDM_IMPERFECTIONS)) for name, p in _IDM.items()},
 }
 """The clean personas by name (the paper's three Risk Maps types; IDM and HDM spanning the literature)."""
+
+POPULATION: tuple[str, ...] = (
+    *PERSONAS,
+    "risk_maps:defensive+perception",
+    "risk_maps:normal+delay",
+    "risk_maps:confident+noisy",
+    "idm:normal+distracted",
+    "hdm:normal+lag",
+    "hdm:confident+distracted",
+)
+"""The driver population of the evaluation beyond the paper: every clean persona and six imperfect ones
+(the specs of ``configs/drivers.yaml``)."""
 
 IMPERFECTION_VARIANTS: dict[str, dict[str, Any]] = {
     "delay": {"reaction_time_s": 0.5},

@@ -16,7 +16,7 @@ from riskwarn_env.risk.config import RiskMapsConfig
 from riskwarn_env.validation import Config, ConfigError, check_bool, check_choice, check_finite_sequence, check_int
 from riskwarn_env.warning.config import ESTIMATORS, WarningConfig, check_driver_risk_factor
 
-__all__ = ["BACKENDS", "PHASES", "EvaluationConfig", "load_evaluation_config"]
+__all__ = ["BACKENDS", "PHASES", "EvaluationConfig", "load_paper_config"]
 
 BACKENDS = ("serial", "process", "ray")
 PHASES = ("estimation", "continuous", "warning")
@@ -179,6 +179,8 @@ class EvaluationConfig(Config):
         return d
 
 
-def load_evaluation_config(path: str | Path | None) -> EvaluationConfig:
-    """The config in YAML/JSON file ``path`` (None: the built-in default)."""
-    return EvaluationConfig.from_dict(load_mapping(path, "--config"))
+def load_paper_config(path: str | Path | None) -> EvaluationConfig:
+    """The paper-protocol config in YAML/JSON file ``path`` (None: the defaults, = ``configs/paper.yaml``)."""
+    data = load_mapping(path, "--config")
+    check_choice("protocol", data.pop("protocol", "paper"), ("paper",))
+    return EvaluationConfig.from_dict(data)

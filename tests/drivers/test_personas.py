@@ -10,7 +10,7 @@ import yaml
 
 import riskwarn_env  # noqa: F401
 from riskwarn_env import ConfigError
-from riskwarn_env.drivers import PERSONAS, Driver, ImperfectDriver, Imperfections, make_driver
+from riskwarn_env.drivers import PERSONAS, POPULATION, Driver, ImperfectDriver, Imperfections, make_driver
 from riskwarn_env.drivers.processes import OrnsteinUhlenbeck
 from riskwarn_env.episode import run_episode
 from riskwarn_env.risk import Actuator, Scene, Vehicle
@@ -141,6 +141,7 @@ def test_every_persona_and_every_listed_driver_builds_and_drives():
     listed = yaml.safe_load((Path(__file__).parents[2] / "configs" / "drivers.yaml").read_text())
     specs = [*PERSONAS, *listed["clean"], *listed["imperfect"]]
     assert set(listed["clean"]) == set(PERSONAS)
+    assert POPULATION == (*listed["clean"], *listed["imperfect"])  # the evaluation's default population
     env = gym.make("riskwarn/Intersection-v0")
     for spec in specs:
         steps = list(run_episode(env, make_driver(spec), WarningSystem(), seed=0))

@@ -29,9 +29,16 @@ def tiny(**changes):
     return EvaluationConfig.from_dict({**TINY, **changes})
 
 
-def test_shipped_configs_are_valid_and_paper_yaml_is_the_default():
+def test_shipped_configs_are_valid_and_population_yaml_is_the_default():
+    from riskwarn_env.evaluation import PopulationConfig
+
     assert load_evaluation_config(CONFIGS / "paper.yaml").to_dict() == EvaluationConfig().to_dict()
     assert load_evaluation_config(CONFIGS / "paper_scale.yaml").seeds == 20
+    default = load_evaluation_config(None)
+    assert isinstance(default, PopulationConfig)
+    assert load_evaluation_config(CONFIGS / "population.yaml").to_dict() == default.to_dict()
+    with pytest.raises(ConfigError, match=r"protocol='paper2' is not allowed; choose one of \['population', 'paper'\]"):
+        load_evaluation_config("{protocol: paper2}")
 
 
 @pytest.mark.parametrize(

@@ -1,0 +1,45 @@
+# riskwarn evaluate: the population evaluation beyond the paper — the built-in default config.
+# `riskwarn evaluate` without --config runs exactly this; every key is optional (a partial update of the
+# defaults), unknown keys are rejected. The paper's protocol: `riskwarn evaluate --config configs/paper.yaml`.
+# Each CLI flag has its key here (--seeds sets estimation_seeds and warning_seeds, --workers, --backend,
+# --ray-address, --no-figures -> figures: false). Every key is documented in docs/evaluation.md.
+
+protocol: population
+families: [riskwarn/Following-v1, riskwarn/Intersection-v1]
+personas:                      # the specs of configs/drivers.yaml: every clean persona and six imperfect ones
+  - risk_maps:defensive
+  - risk_maps:normal
+  - risk_maps:confident
+  - idm:defensive
+  - idm:normal
+  - idm:confident
+  - hdm:defensive
+  - hdm:normal
+  - hdm:confident
+  - risk_maps:defensive+perception
+  - risk_maps:normal+delay
+  - risk_maps:confident+noisy
+  - idm:normal+distracted
+  - hdm:normal+lag
+  - hdm:confident+distracted
+estimation_seeds: 8            # phase 1: drives per family x persona (alpha-hat, adaptive threshold)
+estimation_first_seed: 0
+warning_seeds: 12              # phase 2: fresh seeds of the same scenario distribution, open loop
+warning_first_seed: 100000
+closed_loop_seeds: 12          # the first of phase 2's seeds, re-driven with each system heard
+estimators: [posterior, robust]
+warning_estimator: robust
+sweep_points: 25
+sweep_decades: 3.0
+ttc_sweep_max_s: 8.0
+adaptive_deceleration_mps2: 2.0
+adaptive_horizon_s: 3.0
+bootstrap_resamples: 500
+bootstrap_seed: 0
+backend: process
+workers: 2
+ray_address: null
+figures: true
+env_config: {}
+warning_config: {}
+planner_config: {}

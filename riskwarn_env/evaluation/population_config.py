@@ -1,0 +1,162 @@
+"""Configuration of the population evaluation (``riskwarn evaluate``'s default): beyond the paper. Plain Python."""
+
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import json
+from collections.abc import Mapping
+from typing import Any
+
+from riskwarn_env.drivers.personas import POPULATION, make_driver
+from riskwarn_env.envs.config import ENV_CONFIG_CLASSES, EnvConfig
+from riskwarn_env.evaluation.config import BACKENDS, _names
+from riskwarn_env.risk.config import RiskMapsConfig
+from riskwarn_env.validation import Config, ConfigError, check_bool, check_choice, check_int, check_range
+from riskwarn_env.warning.config import ESTIMATORS, WarningConfig
+
+__all__ = ["CLOSED_LOOP_SYSTEMS", "POPULATION_SYSTEMS", "PopulationConfig"]
+
+POPULATION_SYSTEMS = ("personalized", "baseline", "adaptive", "ttc")
+"""The warning systems compared: personalized Risk Maps (per estimator), the paper's baseline, the
+adaptive-threshold baseline (per-driver threshold on the baseline signal) and TTC."""
+CLOSED_LOOP_SYSTEMS = ("none", *POPULATION_SYSTEMS)
+"""What the driver hears in the closed loop (``none``: no warning, the open-loop drive)."""
+
+INT_RANGES = {
+    "estimation_seeds": (1, 100_000),
+    "warning_seeds": (1, 100_000),
+    "closed_loop_seeds": (0, 100_000),
+    "estimation_first_seed": (0, 2**31 - 1),
+    "warning_first_seed": (0, 2**31 - 1),
+    "sweep_points": (3, 1001),
+    "bootstrap_resamples": (0, 100_000),
+    "bootstrap_seed": (0, 2**31 - 1),
+    "workers": (1, 256),
+}
+"""Allowed values of the integer keys (inclusive)."""
+
+FLOAT_RANGES = {
+    "sweep_decades": (0.1, 10.0),
+    "adaptive_deceleration_mps2": (0.1, 20.0),
+    "adaptive_horizon_s": (0.1, 30.0),
+    "ttc_sweep_max_s": (0.5, 30.0),
+}
+"""Allowed values of the numeric keys (inclusive)."""
+
+
+@dataclasses.dataclass(frozen=True, eq=False)
+class PopulationConfig(Config):
+    """Every option of the population evaluation: a driver population on the calm-start families.
+
+    Phase 1 (estimation) and phase 2 (warnings) draw from the same scenario distribution, on disjoint seeds;
+    the closed loop re-drives the first ``closed_loop_seeds`` of phase 2 with the persona hearing each system.
+    """
+
+    protocol: str = "population"
+    """Which evaluation this config is for (``paper`` configs are :class:`EvaluationConfig`)."""
+    families: tuple[str, ...] = ("riskwarn/Following-v1", "riskwarn/Intersection-v1")
+    """Env ids of the scenario families (default: the calm-start ``-v1`` families)."""
+    personas: tuple[str, ...] = POPULATION
+    """``make_driver`` specs of the population (default: every persona of ``configs/drivers.yaml``)."""
+    estimation_seeds: int = 8
+    """Phase-1 drives per family × persona (their profile gives α̂ and the adaptive threshold)."""
+    estimation_first_seed: int = 0
+    warning_seeds: int = 12
+    """Phase-2 drives per family × persona (open loop: every system watches the same drive)."""
+    warning_first_seed: int = 100_000
+    closed_loop_seeds: int = 12
+    """Closed-loop drives per family × persona × system (the first of phase 2's seeds; 0: no closed loop)."""
+    estimators: tuple[str, ...] = ("posterior", "robust")
+    """Estimators of phase 1, each giving a personalized system in phase 2."""
+    warning_estimator: str = "robust"
+    """The personalized system of the comparisons, the lead times and the closed loop."""
+    sweep_points: int = 25
+    """Thresholds per sweep (log-spaced)."""
+    sweep_decades: float = 3.0
+    """Each sweep spans its default threshold ·10^[−decades, +decades] (TTC: linear, see ``ttc_sweep_max_s``)."""
+    ttc_sweep_max_s: float = 8.0
+    """The TTC sweep runs over 0.1 … this [s] (its default threshold, 2.1 s, marked)."""
+    adaptive_deceleration_mps2: float = 2.0
+    """Adaptive baseline's observable label: the driver decelerates harder than this … [choice]."""
+    adaptive_horizon_s: float = 3.0
+    """… within this time [s] [choice]."""
+    bootstrap_resamples: int = 500
+    """Bootstrap resamples over seeds for the confidence intervals (0: none)."""
+    bootstrap_seed: int = 0
+    backend: str = "process"
+    workers: int = 2
+    ray_address: str | None = None
+    figures: bool = True
+    env_config: Mapping[str, Mapping[str, Any]] = dataclasses.field(default_factory=dict)
+    """Per-family env config overrides, the same in every phase (one scenario distribution)."""
+    warning_config: WarningConfig | Mapping[str, Any] = dataclasses.field(default_factory=WarningConfig)
+    planner_config: RiskMapsConfig | Mapping[str, Any] = dataclasses.field(default_factory=RiskMapsConfig)
+
+    def __post_init__(self) -> None:
+        """Validate every key (nested configs and persona specs included)."""
+        set_ = object.__setattr__
+        check_choice("protocol", self.protocol, ("population",))
+        families = _names("families", self.families)
+        for f in families:
+            check_choice("families[]", f, ENV_CONFIG_CLASSES)
+        set_(self, "families", families)
+        personas = _names("personas", self.personas)
+        for spec in personas:
+            if not isinstance(spec, str) or "|" in spec:
+                raise ConfigError(f"personas[] {spec!r} must be a make_driver spec without '|'")
+            make_driver(spec)  # an unknown persona or variant fails here, naming the valid ones
+        set_(self, "personas", personas)
+        for key, (lo, hi) in INT_RANGES.items():
+            set_(self, key, check_int(key, getattr(self, key), lo, hi))
+        for key, (lo, hi) in FLOAT_RANGES.items():
+            set_(self, key, check_range(key, getattr(self, key), lo, hi))
+        if self.closed_loop_seeds > self.warning_seeds:
+            raise ConfigError(
+                f"closed_loop_seeds={self.closed_loop_seeds} must be <= warning_seeds={self.warning_seeds} "
+                "(the closed loop re-drives phase 2's seeds)"
+            )
+        a, b = self.estimation_first_seed, self.warning_first_seed
+        if a < b + self.warning_seeds and b < a + self.estimation_seeds:
+            raise ConfigError("the estimation and warning seed ranges overlap; the warning phase must use fresh seeds")
+        estimators = _names("estimators", self.estimators)
+        for e in estimators:
+            check_choice("estimators[]", e, ESTIMATORS)
+        set_(self, "estimators", estimators)
+        check_choice("warning_estimator", self.warning_estimator, estimators)
+        check_choice("backend", self.backend, BACKENDS)
+        if self.ray_address is not None and not isinstance(self.ray_address, str):
+            raise ConfigError(f"ray_address={self.ray_address!r} must be a string")
+        set_(self, "figures", check_bool("figures", self.figures))
+        for key, cls in (("warning_config", WarningConfig), ("planner_config", RiskMapsConfig)):
+            value = getattr(self, key)
+            set_(self, key, value if isinstance(value, cls) else cls.from_dict(value))
+        if not isinstance(self.env_config, Mapping):
+            raise ConfigError(f"env_config must be a mapping env id -> config, got {self.env_config!r}")
+        unknown = sorted(set(self.env_config) - set(ENV_CONFIG_CLASSES))
+        if unknown:
+            raise ConfigError(f"env_config keys {unknown} are not env ids; valid: {sorted(ENV_CONFIG_CLASSES)}")
+        envs = {}
+        for env_id in dict.fromkeys([*families, *self.env_config]):
+            base, cls = self.env_config.get(env_id), ENV_CONFIG_CLASSES[env_id]
+            envs[env_id] = base if isinstance(base, cls) else cls.from_dict(base)
+        set_(self, "env_config", envs)
+
+    def env_config_for(self, family: str, phase: str = "warning") -> EnvConfig:
+        """The env config of ``family`` (the same in every phase; a family not configured: its defaults)."""
+        check_choice("family", family, ENV_CONFIG_CLASSES)
+        return self.env_config.get(family) or ENV_CONFIG_CLASSES[family]()
+
+    def fingerprint(self) -> str:
+        """A short hash of :meth:`protocol_dict`: every stored row carries the fingerprint of its config."""
+        text = json.dumps(self.protocol_dict(), sort_keys=True, allow_nan=True)
+        return hashlib.sha256(text.encode()).hexdigest()[:16]
+
+    def protocol_dict(self) -> dict[str, Any]:
+        """The keys that determine the episodes (not how they are computed or summarised)."""
+        d = self.to_dict()
+        for key in ("backend", "workers", "ray_address", "figures", "sweep_points", "sweep_decades"):
+            d.pop(key)
+        for key in ("ttc_sweep_max_s", "bootstrap_resamples", "bootstrap_seed"):
+            d.pop(key)
+        return d

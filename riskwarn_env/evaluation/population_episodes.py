@@ -1,0 +1,190 @@
+"""One episode of the population evaluation, as a pure function of its job and config (picklable for any backend).
+
+Phase 1 (``estimation``): the persona drives open loop; every estimator reads the drive; the row keeps each
+estimator's profile and the step series the adaptive threshold learns from (baseline signal, applied
+acceleration). Phase 2 (``warning``): the same scenario distribution on fresh seeds, open loop, watched by
+a personalized system per estimator (α̂ fixed from phase 1); the row keeps every system's per-step signal,
+the driver's wish and TTC, so that threshold sweeps and lead times are computed afterwards without
+re-driving. ``closed_loop``: the persona (with its warning response on) hears one system's warning.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import traceback
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+
+import riskwarn_env.registration  # noqa: F401  (registers the ids in worker processes)
+from riskwarn_env.drivers.personas import make_driver
+from riskwarn_env.episode import run_episode
+from riskwarn_env.evaluation.population_config import PopulationConfig
+from riskwarn_env.evaluation.sweeps import warning_onsets
+from riskwarn_env.warning.estimators import DriverProfile
+from riskwarn_env.warning.system import WarningSystem
+
+__all__ = ["HARD_BRAKE_MPS2", "TTC_EVENT_S", "PopulationJob", "closed_loop_counts", "responds", "run_population_job"]
+
+HARD_BRAKE_MPS2 = -4.0
+"""A hard-braking event: the applied acceleration drops below this (docs/evaluation.md)."""
+TTC_EVENT_S = 1.0
+"""A near miss: a step with TTC below this (docs/evaluation.md)."""
+
+
+@dataclasses.dataclass(frozen=True)
+class PopulationJob:
+    """One episode: ``phase`` is ``estimation``, ``warning`` or ``closed_loop`` (then ``system`` is heard)."""
+
+    phase: str
+    family: str
+    persona: str
+    seed: int
+    system: str = ""
+    personalized: tuple[tuple[str, float], ...] = ()
+    """Phases 2 and closed loop: (estimator, α̂ from phase 1) pairs."""
+    adaptive_threshold: float = math.nan
+    """Phases 2 and closed loop: the persona's adaptive threshold θ_d from phase 1."""
+
+    @property
+    def key(self) -> str:
+        """Unique, stable identifier (the resume key)."""
+        return f"population-{self.phase}|{self.family}|{self.persona}|{self.seed}|{self.system}"
+
+
+def responds(persona: str) -> bool:
+    """Whether the persona's warning response can change its drive.
+
+    Only a distracted driver reacts (a warning ends a distraction). Others drive the same with or without
+    warnings, so their closed loop is their open-loop drive, with each system's warnings counted on it.
+    """
+    imperfections = getattr(make_driver(persona), "imperfections", None)
+    return imperfections is not None and imperfections.distraction_rate_per_min > 0
+
+
+def run_population_job(job: PopulationJob, config: PopulationConfig) -> dict[str, Any]:
+    """Run ``job``; return its result row, or an error row (``"error"`` set) if the episode failed."""
+    try:
+        runner = {"estimation": _estimation, "warning": _warning, "closed_loop": _closed_loop}[job.phase]
+        return {"key": job.key, **dataclasses.asdict(job), **runner(job, config)}
+    except Exception as err:  # a failing episode is reported, the others go on
+        return {
+            "key": job.key,
+            **dataclasses.asdict(job),
+            "error": f"{type(err).__name__}: {err}",
+            "traceback": traceback.format_exc(),
+        }
+
+
+def _systems(job: PopulationJob, config: PopulationConfig) -> dict[str, WarningSystem]:
+    """Phase 2: one personalized system per estimator, its profile fixed to that estimator's α̂."""
+    return {
+        name: WarningSystem(config.warning_config.replace(estimator=name), config.planner_config, DriverProfile(alpha))
+        for name, alpha in job.personalized
+    }
+
+
+def _series(
+    env_id: str,
+    driver: Any,
+    systems: dict[str, WarningSystem],
+    seed: int,
+    config: PopulationConfig,
+    respond_to: str | None = None,
+) -> dict[str, Any]:
+    """Drive one episode; the per-step series of every system (signals at scene t, the acceleration after it)."""
+    env = gym.make(env_id, config=config.env_config_for(env_id))
+    steps = list(run_episode(env, driver, systems, seed=seed, respond_to=respond_to))
+    env.close()
+    first = next(iter(systems))
+    accel = np.array([s.info["acceleration_mps2"] for s in steps[1:]] + [0.0])  # applied after scene t
+    series: dict[str, Any] = {
+        "time_s": [s.time_s for s in steps],
+        "acceleration_mps2": accel.tolist(),
+        "wanted": [bool(s.warnings[first].wanted_warning) for s in steps],
+        "baseline_signal": [s.warnings[first].baseline_signal for s in steps],
+        "ttc_s": [s.warnings[first].ttc_s for s in steps],
+        "personalized_signal": {n: [s.warnings[n].personalized_signal for s in steps] for n in systems},
+    }
+    crashed = bool(steps[-1].info["crashed"])
+    ttc = np.asarray(series["ttc_s"])
+    conflict = len(steps) - 1 if crashed else int(np.argmin(ttc))
+    return {
+        "steps": len(steps) - 1,
+        "crashed": crashed,
+        "duration_s": steps[-1].time_s,
+        "conflict_time_s": float(series["time_s"][conflict]),
+        "series": series,
+        "summaries": steps[-1].summaries,
+    }
+
+
+def _estimation(job: PopulationJob, config: PopulationConfig) -> dict[str, Any]:
+    systems = {
+        name: WarningSystem(config.warning_config.replace(estimator=name), config.planner_config)
+        for name in config.estimators
+    }
+    drive = _series(job.family, make_driver(job.persona), systems, job.seed, config)
+    series = drive.pop("series")
+    drive.pop("summaries")
+    out = {
+        **drive,
+        "time_s": series["time_s"],
+        "acceleration_mps2": series["acceleration_mps2"],
+        "baseline_signal": series["baseline_signal"],
+        "estimators": {},
+    }
+    for name, system in systems.items():
+        out["estimators"][name] = {"determined_steps": system.profile.count(), "profile": system.profile.to_dict()}
+    return out
+
+
+def _warning(job: PopulationJob, config: PopulationConfig) -> dict[str, Any]:
+    drive = _series(job.family, make_driver(job.persona), _systems(job, config), job.seed, config)
+    drive.pop("summaries")
+    return drive
+
+
+def closed_loop_counts(ttc_s: Any, acceleration_mps2: Any, warned: Any, crashed: bool) -> dict[str, int]:
+    """One episode's closed-loop counters.
+
+    Crash, steps with TTC < 1 s, hard-braking events (onsets of an acceleration below −4 m/s²), warnings
+    given (onsets of the heard warning).
+    """
+    hard = np.asarray(acceleration_mps2, dtype=float) < HARD_BRAKE_MPS2
+    return {
+        "crashes": int(bool(crashed)),
+        "ttc_below_1s": int((np.asarray(ttc_s, dtype=float) < TTC_EVENT_S).sum()),
+        "hard_brakes": warning_onsets(hard),
+        "warnings": warning_onsets(warned),
+    }
+
+
+def _closed_loop(job: PopulationJob, config: PopulationConfig) -> dict[str, Any]:
+    driver = make_driver(job.persona, warning_response=True)
+    alpha = dict(job.personalized)[config.warning_estimator]
+    cfg = config.warning_config.replace(estimator=config.warning_estimator)
+    signal = {"personalized": "personalized", "baseline": "baseline", "ttc": "ttc", "adaptive": "baseline"}[job.system]
+    if job.system == "adaptive":  # the baseline signal against the persona's own threshold
+        cfg = cfg.replace(threshold=job.adaptive_threshold)
+    system = WarningSystem(cfg, config.planner_config, DriverProfile(alpha))
+    drive = _series(job.family, driver, {"heard": system}, job.seed, config, respond_to=f"heard:{signal}")
+    series = drive.pop("series")
+    drive.pop("summaries")
+    warned = _warned(series, signal, cfg.threshold, cfg.ttc_threshold_s, "heard")
+    return {
+        **{k: drive[k] for k in ("steps", "crashed", "duration_s")},
+        **closed_loop_counts(series["ttc_s"], series["acceleration_mps2"], warned, drive["crashed"]),
+        "heeded": int(getattr(driver, "warnings_heeded", 0)),
+    }
+
+
+def _warned(series: dict[str, Any], signal: str, threshold: float, ttc_threshold_s: float, name: str) -> np.ndarray:
+    """A system's per-step warnings in a recorded series."""
+    if signal == "ttc":
+        return np.asarray(series["ttc_s"]) < ttc_threshold_s
+    if signal == "baseline":
+        return np.asarray(series["baseline_signal"]) > threshold
+    return np.asarray(series["personalized_signal"][name]) > threshold
