@@ -140,11 +140,14 @@ def test_a_rerun_resumes_without_driving_again(tiny_run):
 
 
 @pytest.mark.slow
-def test_backends_give_identical_population_summaries(tmp_path, tiny_run):
+@pytest.mark.parametrize("backend", ["process", "ray"])
+def test_backends_give_identical_population_summaries(tmp_path, tiny_run, backend):
+    if backend == "ray":
+        pytest.importorskip("ray", reason="the ray extra is installed in CI; see README")
     _, _, serial = tiny_run
-    config = PopulationConfig.from_dict({**TINY, "backend": "process", "workers": 2})
-    process = evaluate_population(config, tmp_path / "process", show_progress=False)
-    assert json.dumps(process, sort_keys=True, default=str) == json.dumps(serial, sort_keys=True, default=str)
+    config = PopulationConfig.from_dict({**TINY, "backend": backend, "workers": 2})
+    other = evaluate_population(config, tmp_path / backend, show_progress=False)
+    assert json.dumps(other, sort_keys=True, default=str) == json.dumps(serial, sort_keys=True, default=str)
 
 
 def test_a_persona_without_a_response_drives_the_same_hearing_warnings():
