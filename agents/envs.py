@@ -7,7 +7,7 @@ from typing import Any
 
 import gymnasium as gym
 
-import riskwarn_env  # noqa: F401  (registers the ids)
+from riskwarn_env import TASK_IDS
 from riskwarn_env.validation import ConfigError, check_choice
 from riskwarn_env.wrappers import RecordWarningStatistics, RiskWarning, RiskWarningObservation, WarningPenaltyReward
 
@@ -25,6 +25,8 @@ def make_env(
 ) -> gym.Env:
     """``gym.make(env_id)`` → ``RiskWarning`` + ``RecordWarningStatistics`` → observation → optional penalty.
 
+    A warning-task id (``riskwarn/<Family>Warning-v1``) is made as it is (``env_kwargs`` passed on).
+
     With ``observe_warnings`` the policy sees ``RiskWarningObservation(flatten=True)``; without, the env
     observation only (the warnings still run, for the reward and the counters that
     ``Monitor(info_keywords=...)`` logs).
@@ -32,6 +34,10 @@ def make_env(
     check_choice("reward", reward, REWARDS)
     if not isinstance(observe_warnings, bool):
         raise ConfigError(f"observe_warnings={observe_warnings!r} must be a bool")
+    if env_id in TASK_IDS:  # the warning task: its own reward and observation, no driving wrappers
+        if reward != "env":
+            raise ConfigError(f"reward={reward!r}: the warning task {env_id} has its own reward; use 'env'")
+        return gym.make(env_id, **(env_kwargs or {}))
     env = gym.make(env_id, **(env_kwargs or {}))
     env = RecordWarningStatistics(RiskWarning(env, driver_risk_factor=driver_risk_factor))
     if observe_warnings:

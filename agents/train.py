@@ -17,6 +17,7 @@ from typing import Any
 import yaml
 
 from agents.envs import REWARDS, env_factory
+from riskwarn_env import TASK_IDS
 from riskwarn_env.validation import ConfigError, check_choice
 
 ALGOS = ("ppo", "sac")
@@ -31,6 +32,8 @@ EPISODE_KEYWORDS = (
     "baseline_fp",
     "baseline_fn",
 )
+TASK_EPISODE_KEYWORDS = ("crashed", "tp", "fp", "fn", "tn")
+"""What ``Monitor`` logs per episode of a warning task (its info keys)."""
 ENV_KEYS = ("n_timesteps", "policy", "n_envs", "vec_env", "reward", "warning_penalty", "observe_warnings", "env_kwargs")
 
 
@@ -79,7 +82,7 @@ def train(
         seed=seed,
         vec_env_cls=vec_cls,
         monitor_dir=str(out / "monitor"),
-        monitor_kwargs={"info_keywords": EPISODE_KEYWORDS},
+        monitor_kwargs={"info_keywords": TASK_EPISODE_KEYWORDS if env_id in TASK_IDS else EPISODE_KEYWORDS},
     )
     algo_kwargs = {k: v for k, v in hp.items() if k not in ENV_KEYS}
     cls = {"ppo": sb3.PPO, "sac": sb3.SAC}[algo]

@@ -20,3 +20,12 @@ default:
   ent_coef: 0.0
 riskwarn/Following-v0: {}
 riskwarn/Intersection-v0: {}
+# The warning task: the action is warn / no warning, the reward is the task's own (per step against the
+# driver's wish, a crash costs); the observation includes the running robust α̂ and the signal at it.
+riskwarn/FollowingWarning-v1: &warning_task
+  reward: env
+  observe_warnings: false
+  env_kwargs: {config: {observe_estimate: true}}
+  n_timesteps: !!float 5e4
+  ent_coef: 0.01
+riskwarn/IntersectionWarning-v1: *warning_task

@@ -7,11 +7,11 @@ in :mod:`riskwarn_env.drivers`; the warning systems in :mod:`riskwarn_env.warnin
 ``docs/architecture.md``.
 """
 
-from riskwarn_env.registration import ENV_IDS, register_envs
+from riskwarn_env.registration import ENV_IDS, TASK_IDS, register_envs
 from riskwarn_env.validation import ConfigError
 
 __version__ = "0.1.0"
 
 register_envs()
 
-__all__ = ["ENV_IDS", "ConfigError", "__version__", "register_envs"]
+__all__ = ["ENV_IDS", "TASK_IDS", "ConfigError", "__version__", "register_envs"]

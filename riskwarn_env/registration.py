@@ -13,13 +13,18 @@ import gymnasium as gym
 
 from riskwarn_env.envs.config import ENV_CONFIG_CLASSES
 
-__all__ = ["ENV_IDS", "FAMILY_NAMES", "register_envs"]
+__all__ = ["ENV_IDS", "FAMILY_NAMES", "TASK_IDS", "register_envs"]
 
 ENV_IDS = {env_id: cls.ENTRY_POINT for env_id, cls in ENV_CONFIG_CLASSES.items()}
 """Registered ids and their entry points (from the config classes). Any change to trajectories, rewards or
 observations bumps -vN."""
 FAMILY_NAMES = {env_id: cls.FAMILY for env_id, cls in ENV_CONFIG_CLASSES.items()}
 """The short name of each id in tables and file names."""
+TASK_IDS = {
+    "riskwarn/FollowingWarning-v1": "riskwarn_env.envs.warning_task:FollowingWarningEnv",
+    "riskwarn/IntersectionWarning-v1": "riskwarn_env.envs.warning_task:IntersectionWarningEnv",
+}
+"""The warning-task ids (an agent decides when to warn a self-driving persona) and their entry points."""
 
 
 def register_envs() -> None:
@@ -31,6 +36,6 @@ def register_envs() -> None:
     warnings.filterwarnings(
         "ignore", message=r".*environment riskwarn/\w+-v0 is out of date", category=DeprecationWarning
     )
-    for env_id, entry_point in ENV_IDS.items():
+    for env_id, entry_point in {**ENV_IDS, **TASK_IDS}.items():
         if env_id not in gym.registry:
             gym.register(id=env_id, entry_point=entry_point, disable_env_checker=False)

@@ -6,7 +6,7 @@ from pathlib import Path
 import gymnasium as gym
 import pytest
 
-import riskwarn_env  # noqa: F401
+import riskwarn_env
 from riskwarn_env.drivers import RiskMapsDriver
 from riskwarn_env.warning import SYSTEMS
 from riskwarn_env.wrappers import EPISODE_KEY, STEP_INFO_KEYS, RiskWarningObservation
@@ -60,6 +60,18 @@ def test_the_info_key_table_lists_exactly_what_the_wrapper_writes():
         for s in SYSTEMS:
             generic = generic.replace(f"{s}_", "<s>_") if generic.startswith(f"{s}_") else generic
         assert f"`{generic}`" in summary_doc, key
+
+
+def test_the_info_key_table_of_the_warning_task():
+    documented = _documented_keys(
+        "The warning task (`riskwarn/FollowingWarning-v1`, `riskwarn/IntersectionWarning-v1`)"
+    )
+    for task_id in riskwarn_env.TASK_IDS:
+        env = gym.make(task_id)
+        _, reset_info = env.reset(seed=0)
+        *_, info = env.step(1)
+        assert set(info) == set(reset_info) == set(documented)
+        assert all(type(info[k]).__name__ == kind for k, kind in documented.items())
 
 
 def test_the_info_key_table_of_imperfect_policy():

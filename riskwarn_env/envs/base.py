@@ -5,7 +5,10 @@
 ``simulation_frequency_hz / policy_frequency_hz`` frames; the ego steers along its route and never
 drives backwards. ``scene()`` returns the planner's :class:`~riskwarn_env.risk.Scene` of the current
 state with the env's :attr:`~RiskWarnEnv.actuator` (range, policy step, action encoding), so a Risk
-Maps (or IDM) driver outside the env decides in m/s² and returns the action that applies it.
+Maps (or IDM) driver outside the env decides in m/s² and returns the action that applies it. With
+``gym.make(id, driver="risk_maps:0.5")`` (any ``make_driver`` spec, or a driver object) the env drives
+itself: every ``step`` applies the built-in driver's action on the current scene and ignores ``action``;
+``reset(seed=s)`` resets the driver with ``s`` (so the episode equals the external loop's).
 
 The step is highway-env's ``AbstractEnv.step``; this class fills its hooks: ``_simulate`` (checks the
 action, measures the applied acceleration and the progress), ``_rewards``/``_reward``,
@@ -29,6 +32,7 @@ from typing import Any, ClassVar
 import numpy as np
 from highway_env.envs.common.abstract import AbstractEnv
 
+from riskwarn_env.drivers.personas import make_driver
 from riskwarn_env.envs.config import EnvConfig
 from riskwarn_env.envs.scene_builder import SceneBuilder
 from riskwarn_env.envs.spaces import AccelerationAction, EgoRelativeObservation, NormalisedActuator
@@ -44,6 +48,19 @@ RESET_OPTIONS = ("config", "scenario")
 COMFORT_REFERENCE_MPS2 = 3.0
 
 
+def _built_in_driver(driver: Any) -> Any:
+    """``driver=`` of the envs: None, a ``make_driver`` spec (a new driver per env) or a driver object."""
+    if driver is None:
+        return None
+    if isinstance(driver, str):
+        return make_driver(driver)
+    if not (callable(getattr(driver, "act", None)) and callable(getattr(driver, "reset", None))):
+        raise ConfigError(
+            f"driver={driver!r} must be a make_driver spec (e.g. 'risk_maps:0.5') or a driver with act() and reset()"
+        )
+    return driver
+
+
 class RiskWarnEnv(AbstractEnv):
     """Base class: validated config, acceleration action, NumPy observation, reward, info, ``scene()``.
 
@@ -55,7 +72,12 @@ class RiskWarnEnv(AbstractEnv):
     config_class: ClassVar[type[EnvConfig]] = EnvConfig
     metadata: ClassVar[dict[str, Any]] = {"render_modes": ["human", "rgb_array"], "render_fps": 20}
 
-    def __init__(self, config: Mapping[str, Any] | EnvConfig | None = None, render_mode: str | None = None) -> None:
+    def __init__(
+        self, config: Mapping[str, Any] | EnvConfig | None = None, render_mode: str | None = None, driver: Any = None
+    ) -> None:
+        self.driver = _built_in_driver(driver)
+        """The built-in driver (``driver=``): it drives the ego and the action is ignored; None: the action drives."""
+        self._driver_seeds: np.random.Generator | None = None
         if render_mode not in (None, *self.metadata["render_modes"]):
             raise ConfigError(
                 f"render_mode={render_mode!r} is not allowed; choose one of {[None, *self.metadata['render_modes']]}"
@@ -150,7 +172,21 @@ class RiskWarnEnv(AbstractEnv):
         self._pinned_scenario = dict(pinned)
         if "config" in options:
             self._check_spaces_kept(options["config"])
-        return super().reset(seed=seed, options={"config": options["config"]} if "config" in options else None)
+        out = super().reset(seed=seed, options={"config": options["config"]} if "config" in options else None)
+        if self.driver is not None:  # the seed's episode is the same with a built-in or an external driver
+            if seed is not None or self._driver_seeds is None:
+                self._driver_seeds = np.random.default_rng(seed)
+            self.driver.reset(seed if seed is not None else int(self._driver_seeds.integers(0, 2**31 - 1)))
+        return out
+
+    def step(self, action: Any):
+        """One policy step of ``action``, or of the built-in :attr:`driver`'s action on the current scene.
+
+        With a built-in driver ``action`` is ignored (any valid action of the space, e.g. a sample).
+        """
+        if self.driver is not None:
+            action = self.driver.act(self.scene())
+        return super().step(action)
 
     def _check_spaces_kept(self, changes: Any) -> None:
         """Refuse config changes at reset that would change the spaces: wrappers and vector envs rely on them."""

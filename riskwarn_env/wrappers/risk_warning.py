@@ -61,7 +61,8 @@ class RiskWarning(gym.Wrapper, gym.utils.RecordConstructorArgs):
         driver_risk_factor: the driver's true α in [0.04, 1] (ground truth), or None.
         driver: the driver of the ego, if known: ``reset(seed=s)`` resets it with the episode's seed (its
             imperfections), a Risk Maps driver shares the planner (one planner call per step), and its
-            ``wants_warning`` is the ground truth (else its α when ``driver_risk_factor`` is None).
+            ``wants_warning`` is the ground truth (else its α when ``driver_risk_factor`` is None). Default:
+            the env's built-in driver (``gym.make(..., driver=...)``), which the env itself resets.
         estimator: ``"linear"``, ``"sigmoid"``, ``"posterior"`` or ``"robust"`` (overrides ``warning_config``).
         threshold: warning threshold R_thr (overrides ``warning_config``).
         profile: a :class:`DriverProfile`, a path to a saved one, or None for a new one. It persists
@@ -113,6 +114,10 @@ class RiskWarning(gym.Wrapper, gym.utils.RecordConstructorArgs):
         elif profile is not None and not isinstance(profile, DriverProfile):
             raise ConfigError(f"profile must be a DriverProfile, a path or None, got {type(profile).__name__}")
         self.system = WarningSystem(config, planner_config, profile)
+        built_in = getattr(env.unwrapped, "driver", None)
+        if driver is None:
+            driver = built_in
+        self._resets_driver = driver is not None and driver is not built_in  # the env resets its own driver
         self.driver = driver
         self.systems = WarningSystems({"warning": self.system}, driver, respond_to)
         self._seeds: tuple[int, int] | None = None
@@ -145,7 +150,7 @@ class RiskWarning(gym.Wrapper, gym.utils.RecordConstructorArgs):
         else:
             self.driver_risk_factor = self.default_driver_risk_factor
         obs, info = self.env.reset(seed=seed, options=options or None)
-        if self.driver is not None and callable(getattr(self.driver, "reset", None)):
+        if self._resets_driver and callable(getattr(self.driver, "reset", None)):
             self.driver.reset(self._driver_seed(seed))
         steps = self.systems.start(self.env.unwrapped.scene(), float(info.get("time_s", 0.0)), self.driver_risk_factor)
         return obs, self._info(info, steps["warning"], done=False)

@@ -120,3 +120,18 @@ def test_committed_models_load_and_drive_without_crashing(env_id):
     assert all(r["crash_rate"] == 0.0 for r in rows)
     plain, penalized = rows
     assert penalized["personalized_warnings"] < plain["personalized_warnings"]
+
+
+@pytest.mark.parametrize("task_id", ["riskwarn/FollowingWarning-v1", "riskwarn/IntersectionWarning-v1"])
+def test_a_warning_policy_trains_with_a_tiny_budget(tmp_path, task_id):
+    """``python -m agents.train --env riskwarn/FollowingWarning-v1 --algo ppo``: the learned when-to-warn."""
+    budget = {"n_timesteps": 128, "n_steps": 64, "batch_size": 64, "n_epochs": 1, "n_envs": 2}
+    model = train(task_id, "ppo", tmp_path, overrides=budget)
+    env = make_env(task_id, env_kwargs={"config": {"observe_estimate": True}})
+    obs, _ = env.reset(seed=0)
+    assert int(model.predict(obs, deterministic=True)[0]) in (0, 1)
+    with next((tmp_path / "monitor").glob("*.monitor.csv")).open() as f:
+        next(f)
+        assert {"r", "l", "crashed", "tp", "fp", "fn", "tn"} <= set(next(csv.reader(f)))
+    with pytest.raises(ConfigError, match=r"has its own reward; use 'env'"):
+        make_env(task_id, reward="personalized_penalty")

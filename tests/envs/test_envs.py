@@ -11,7 +11,8 @@ import riskwarn_env
 from riskwarn_env import ConfigError
 from riskwarn_env.drivers import RiskMapsDriver
 
-ENV_IDS = sorted(eid for eid, spec in gym.registry.items() if str(spec.entry_point).startswith("riskwarn_env."))
+REGISTERED = sorted(eid for eid, spec in gym.registry.items() if str(spec.entry_point).startswith("riskwarn_env."))
+ENV_IDS = sorted(riskwarn_env.ENV_IDS)  # the driving envs (the warning tasks: tests/envs/test_warning_task.py)
 INFO_TYPES = {
     "speed": float,
     "crashed": bool,
@@ -28,9 +29,9 @@ INFO_TYPES = {
 
 
 def test_every_id_of_the_package_is_registered():
-    assert ENV_IDS == sorted(riskwarn_env.ENV_IDS)
+    assert REGISTERED == sorted([*riskwarn_env.ENV_IDS, *riskwarn_env.TASK_IDS])
     riskwarn_env.register_envs()  # idempotent
-    assert sorted(e for e in gym.registry if e.startswith("riskwarn/")) == ENV_IDS
+    assert sorted(e for e in gym.registry if e.startswith("riskwarn/")) == REGISTERED
 
 
 @pytest.mark.parametrize("env_id", ENV_IDS)
