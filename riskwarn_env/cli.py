@@ -74,7 +74,7 @@ def _report_population(summary: dict, out: Path, start: float) -> int:
             gaps = "  ".join(
                 f"{other} {c['fn_gap']:+.2f}" if c["fn_gap"] == c["fn_gap"] else f"{other} –"
                 for other, c in comp.items()
-                if other != "personalized_default"
+                if other not in ("personalized_default", "learned")
             )
             print(
                 f"{fname:16s} {level:7s} personalized FN {op['fn_rate']:.2f} FP {op['fp_rate']:.2f}; "

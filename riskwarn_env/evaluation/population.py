@@ -101,7 +101,11 @@ def _evaluate(config: PopulationConfig, out: Path, store: ResultStore, show_prog
                 ]
     _run("warnings", phase2, store, config, show_progress)
     _run("closed loop", closed, store, config, show_progress)
-    expected = [j.key for j in phase1 + phase2 + closed]
+    learned = [
+        PopulationJob("learned", j.family, j.persona, j.seed) for j in phase2 if j.family in config.warning_policies
+    ]
+    _run("learned policy", learned, store, config, show_progress)
+    expected = [j.key for j in phase1 + phase2 + closed + learned]
     rows = [store.rows[k] for k in expected if k in store]
     summary = summarise_population(config, rows)
     summary["failed_episodes"] = [{"key": e["key"], "seed": e["seed"], "error": e["error"]} for e in store.errors()]
@@ -253,7 +257,63 @@ def summarise_population(config: PopulationConfig, rows: list[dict[str, Any]]) -
         }
         summary["lead_time"][fname] = _lead_times(config, systems, groups, mine)
         summary["closed_loop"][fname] = _closed_loop(config, groups, [r for r in closed if r["family"] == f])
+        policy_rows = [r for r in rows if r["phase"] == "learned" and r["family"] == f]
+        if policy_rows:
+            _add_learned(config, summary, fname, policy_rows, {"pooled": mine, "pooled_tests": tests})
     return summary
+
+
+def _learned_counts(rows: list[dict], level: str) -> dict[str, Any]:
+    """Confusion counts and rates of the learned policy's recorded warnings (episode or step level)."""
+    episodes = [
+        Episode(np.asarray(r["series"]["warned"], float), r["series"]["wanted"], np.arange(r["steps"])) for r in rows
+    ]
+    point = sweep(episodes, [0.5], level)[0]
+    return {k: point[k] for k in ("tp", "fp", "fn", "tn", "fn_rate", "fp_rate", "n")}
+
+
+def _add_learned(config: PopulationConfig, summary: dict, fname: str, rows: list[dict], scopes: dict) -> None:
+    """The learned warning policy as one more system.
+
+    Per persona tables, its operating point against every other system's curve (pooled scopes, both
+    levels; ``fn_gap`` positive: that system's thresholds cannot match it) and its closed-loop counts.
+    """
+    by_persona: dict[str, list[dict]] = {}
+    for r in sorted(rows, key=lambda r: (r["persona"], r["seed"])):
+        by_persona.setdefault(r["persona"], []).append(r)
+    for p, g in by_persona.items():
+        ep, st = _learned_counts(g, "episode"), _learned_counts(g, "step")
+        summary["warnings"][fname].setdefault(p, {})["learned"] = {
+            **{k: ep[k] for k in ("tp", "fp", "fn", "tn", "fn_rate", "fp_rate")},
+            "fn_rate_ci95": wilson_interval(ep["fn"], ep["tp"] + ep["fn"]),
+            "fp_rate_ci95": wilson_interval(ep["fp"], ep["fp"] + ep["tn"]),
+            "steps": {k: st[k] for k in ("tp", "fp", "fn", "tn")},
+        }
+        n = len(g)
+        totals = {k: sum(r[k] for r in g) for k in ("crashes", "ttc_below_1s", "hard_brakes", "warnings")}
+        summary["closed_loop"][fname].setdefault(p, {})["learned"] = {
+            "episodes": n,
+            **{k: totals[k] for k in ("crashes", "ttc_below_1s", "hard_brakes")},
+            **{f"{k}_per_100": 100.0 * totals[k] / n for k in ("crashes", "ttc_below_1s", "hard_brakes")},
+            "warnings_per_episode": totals["warnings"] / n,
+            "redriven": True,
+        }
+    for scope, scope_rows in scopes.items():
+        keys = {(r["persona"], r["seed"]) for r in scope_rows}
+        mine = [r for r in rows if (r["persona"], r["seed"]) in keys]
+        for level in ("episode", "step"):
+            point = _learned_counts(mine, level)
+            against = {}
+            for system in summary["systems"]:
+                curve = summary["roc"][fname][system][scope][level]
+                against[system] = {
+                    "fn_gap": best_fn_at(curve, point["fp_rate"]) - point["fn_rate"],
+                    "learned_beats_every_threshold": not dominated_by(point, curve),
+                }
+            summary["comparison"][fname][scope][level]["learned"] = {
+                "point": {k: point[k] for k in ("fn_rate", "fp_rate", "n")},
+                "against": against,
+            }
 
 
 def _default_tables(config: PopulationConfig, systems: list[str], groups: dict[str, list[dict]]) -> dict:

@@ -6,6 +6,7 @@ import dataclasses
 import hashlib
 import json
 from collections.abc import Mapping
+from pathlib import Path
 from typing import Any
 
 from riskwarn_env.drivers.personas import POPULATION, make_driver
@@ -90,6 +91,11 @@ class PopulationConfig(Config):
     figures: bool = True
     env_config: Mapping[str, Mapping[str, Any]] = dataclasses.field(default_factory=dict)
     """Per-family env config overrides, the same in every phase (one scenario distribution)."""
+    warning_policies: Mapping[str, str] = dataclasses.field(default_factory=dict)
+    """Learned warning policies, one more system (``learned``): family id → an SB3 PPO ``model.zip`` trained on
+    that family's warning task (``python -m agents.train --env riskwarn/FollowingWarning-v1``; its
+    ``config.json`` beside it gives the task's ``env_kwargs``). It drives phase 2's seeds with each persona
+    hearing it (the task's closed loop). Needs the ``rl`` extra."""
     warning_config: WarningConfig | Mapping[str, Any] = dataclasses.field(default_factory=WarningConfig)
     planner_config: RiskMapsConfig | Mapping[str, Any] = dataclasses.field(default_factory=RiskMapsConfig)
 
@@ -136,6 +142,15 @@ class PopulationConfig(Config):
         unknown = sorted(set(self.env_config) - set(ENV_CONFIG_CLASSES))
         if unknown:
             raise ConfigError(f"env_config keys {unknown} are not env ids; valid: {sorted(ENV_CONFIG_CLASSES)}")
+        if not isinstance(self.warning_policies, Mapping):
+            raise ConfigError(
+                f"warning_policies must be a mapping family id -> model.zip, got {self.warning_policies!r}"
+            )
+        for family, path in self.warning_policies.items():
+            check_choice("warning_policies key", family, families)
+            if not isinstance(path, str) or not Path(path).is_file():
+                raise ConfigError(f"warning_policies[{family!r}]={path!r} is not a model file")
+        set_(self, "warning_policies", dict(self.warning_policies))
         envs = {}
         for env_id in dict.fromkeys([*families, *self.env_config]):
             base, cls = self.env_config.get(env_id), ENV_CONFIG_CLASSES[env_id]

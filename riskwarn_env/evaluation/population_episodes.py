@@ -11,8 +11,10 @@ re-driving. ``closed_loop``: the persona (with its warning response on) hears on
 from __future__ import annotations
 
 import dataclasses
+import json
 import math
 import traceback
+from pathlib import Path
 from typing import Any
 
 import gymnasium as gym
@@ -20,9 +22,11 @@ import numpy as np
 
 import riskwarn_env.registration  # noqa: F401  (registers the ids in worker processes)
 from riskwarn_env.drivers.personas import make_driver
+from riskwarn_env.envs.warning_task import TASK_FAMILIES
 from riskwarn_env.episode import run_episode
 from riskwarn_env.evaluation.population_config import PopulationConfig
 from riskwarn_env.evaluation.sweeps import warning_onsets
+from riskwarn_env.validation import ConfigError
 from riskwarn_env.warning.estimators import DriverProfile
 from riskwarn_env.warning.system import WarningSystem
 
@@ -36,7 +40,7 @@ TTC_EVENT_S = 1.0
 
 @dataclasses.dataclass(frozen=True)
 class PopulationJob:
-    """One episode: ``phase`` is ``estimation``, ``warning`` or ``closed_loop`` (then ``system`` is heard)."""
+    """One episode: ``phase`` is ``estimation``, ``warning``, ``closed_loop`` (``system`` is heard) or ``learned``."""
 
     phase: str
     family: str
@@ -67,7 +71,9 @@ def responds(persona: str) -> bool:
 def run_population_job(job: PopulationJob, config: PopulationConfig) -> dict[str, Any]:
     """Run ``job``; return its result row, or an error row (``"error"`` set) if the episode failed."""
     try:
-        runner = {"estimation": _estimation, "warning": _warning, "closed_loop": _closed_loop}[job.phase]
+        runner = {"estimation": _estimation, "warning": _warning, "closed_loop": _closed_loop, "learned": _learned}[
+            job.phase
+        ]
         return {"key": job.key, **dataclasses.asdict(job), **runner(job, config)}
     except Exception as err:  # a failing episode is reported, the others go on
         return {
@@ -188,3 +194,51 @@ def _warned(series: dict[str, Any], signal: str, threshold: float, ttc_threshold
     if signal == "baseline":
         return np.asarray(series["baseline_signal"]) > threshold
     return np.asarray(series["personalized_signal"][name]) > threshold
+
+
+TASK_OF_FAMILY = {family: task for task, family in TASK_FAMILIES.items()}
+_POLICIES: dict[str, Any] = {}
+
+
+def load_warning_policy(path: str) -> tuple[Any, dict[str, Any]]:
+    """An SB3 PPO warning policy and its task's ``env_kwargs`` (from the ``config.json`` beside it); cached."""
+    if path not in _POLICIES:
+        try:
+            from stable_baselines3 import PPO  # the optional rl extra
+        except ImportError:
+            raise ConfigError('warning_policies need stable-baselines3: pip install "riskwarn-env[rl]"') from None
+        config_file = Path(path).with_name("config.json")
+        kwargs = json.loads(config_file.read_text()).get("env_kwargs", {}) if config_file.is_file() else {}
+        _POLICIES[path] = (PPO.load(path, device="cpu"), kwargs)
+    return _POLICIES[path]
+
+
+def _learned(job: PopulationJob, config: PopulationConfig) -> dict[str, Any]:
+    """The learned warning policy warns the persona on a phase-2 seed (the persona hears it, as in its task)."""
+    model, kwargs = load_warning_policy(config.warning_policies[job.family])
+    task_config = {
+        **kwargs.get("config", {}),
+        "drivers": [job.persona],
+        "env_config": config.env_config_for(job.family).to_dict(),
+    }
+    env = gym.make(TASK_OF_FAMILY[job.family], config=task_config)
+    task = env.unwrapped
+    obs, info = env.reset(seed=job.seed)
+    wanted, warned, ttc, accel = [], [], [], []
+    while True:
+        action = int(model.predict(obs, deterministic=True)[0])
+        wanted.append(bool(info["wanted_warning"]))
+        warned.append(bool(action))
+        ttc.append(float(task._last.ttc_s))
+        obs, _, terminated, truncated, info = env.step(action)
+        accel.append(float(task.driving.last_acceleration_mps2))
+        if terminated or truncated:
+            break
+    env.close()
+    crashed = bool(info["crashed"])
+    return {
+        "steps": len(warned),
+        "crashed": crashed,
+        "series": {"wanted": wanted, "warned": warned},
+        **closed_loop_counts(ttc, accel, warned, crashed),
+    }

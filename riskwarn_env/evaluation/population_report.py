@@ -79,14 +79,18 @@ def population_markdown(summary: dict[str, Any], config: PopulationConfig) -> st
         "",
     ]
     for fname, personas in s["warnings"].items():
+        names = [*s["systems"], *(["learned"] if any("learned" in c for c in personas.values()) else [])]
         lines += [
             f"### {fname}",
             "",
-            "| persona | " + " | ".join(f"{x} FN / FP" for x in s["systems"]) + " |",
-            "|---|" + "---|" * len(s["systems"]),
+            "| persona | " + " | ".join(f"{x} FN / FP" for x in names) + " |",
+            "|---|" + "---|" * len(names),
         ]
         for p, systems in personas.items():
-            cells = [f"{_rate(c['fn_rate'])} / {_rate(c['fp_rate'])}" for c in systems.values()]
+            cells = [
+                f"{_rate(systems[x]['fn_rate'])} / {_rate(systems[x]['fp_rate'])}" if x in systems else "–"
+                for x in names
+            ]
             lines.append(f"| `{p}` | " + " | ".join(cells) + " |")
         lines.append("")
     lines += [
@@ -117,7 +121,7 @@ def population_markdown(summary: dict[str, Any], config: PopulationConfig) -> st
                     "|---|---|---|---|",
                 ]
                 for other, c in comp.items():
-                    if other == "personalized_default":
+                    if other in ("personalized_default", "learned"):
                         continue
                     lines.append(
                         f"| {other} | {_rate(c['fn_gap'], c['fn_gap_ci95'])} | "
@@ -126,6 +130,18 @@ def population_markdown(summary: dict[str, Any], config: PopulationConfig) -> st
                         f"{'yes' if c['curve_dominates'] else 'no'} ({_rate(c['curve_dominates_bootstrap_share'])}) |"
                     )
                 lines.append("")
+                if "learned" in comp:
+                    pt, vs = comp["learned"]["point"], comp["learned"]["against"]
+                    gaps = "; ".join(
+                        f"{x} {_rate(v['fn_gap'])}"
+                        + (" (beats every threshold)" if v["learned_beats_every_threshold"] else "")
+                        for x, v in vs.items()
+                    )
+                    lines += [
+                        f"Learned warning policy: FN {_rate(pt['fn_rate'])}, FP {_rate(pt['fp_rate'])}; FN gap of the "
+                        f"others at its FP: {gaps}.",
+                        "",
+                    ]
     lines += [
         "## Lead times (default operating points)",
         "",
@@ -182,7 +198,7 @@ def population_markdown(summary: dict[str, Any], config: PopulationConfig) -> st
     ]
     for fname, personas in s["closed_loop"].items():
         for p, systems in personas.items():
-            cells = [_fmt(systems[x]["warnings_per_episode"]) for x in CLOSED_LOOP_SYSTEMS[1:]]
+            cells = [_fmt(systems[x]["warnings_per_episode"]) if x in systems else "–" for x in CLOSED_LOOP_SYSTEMS[1:]]
             lines.append(f"| {fname} | `{p}` | " + " | ".join(cells) + " |")
     lines += [
         "",
@@ -246,6 +262,10 @@ def population_figures(folder: Path, summary: dict[str, Any]) -> list[Path]:
                 default = by["default_threshold"]
                 op = min(pts, key=lambda p: abs(math.log(p["threshold"]) - math.log(default)))
                 ax.plot(op["fp_rate"], op["fn_rate"], "o", color=color, ms=8, mec="k")
+            learned = summary["comparison"][fname][scope][level].get("learned")
+            if learned and learned["point"]["fp_rate"] is not None and learned["point"]["fn_rate"] is not None:
+                pt = learned["point"]
+                ax.plot(pt["fp_rate"], pt["fn_rate"], "*", color="k", ms=13, label="learned policy")
             ax.set_xlabel("FP rate")
             ax.set_ylabel("FN rate")
             ax.set_xlim(-0.02, 1.02)

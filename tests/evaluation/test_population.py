@@ -178,3 +178,26 @@ def test_a_persona_without_a_response_drives_the_same_hearing_warnings():
 def test_bad_population_configs_raise(changes, pattern):
     with pytest.raises(ConfigError, match=pattern):
         PopulationConfig.from_dict({**TINY, **changes})
+
+
+def test_a_learned_warning_policy_is_one_more_system(tmp_path):
+    pytest.importorskip("stable_baselines3", reason="the rl extra is installed in CI; see README")
+    from agents.train import train
+
+    budget = {"n_timesteps": 128, "n_steps": 64, "batch_size": 64, "n_epochs": 1, "n_envs": 2}
+    train("riskwarn/FollowingWarning-v1", "ppo", tmp_path / "policy", overrides=budget)
+    policies = {"riskwarn/Following-v1": str(tmp_path / "policy" / "model.zip")}
+    config = PopulationConfig.from_dict({**TINY, "warning_policies": policies, "figures": True})
+    summary = evaluate_population(config, tmp_path / "out", show_progress=False)
+    for persona, table in summary["warnings"]["following-v1"].items():
+        cell = table["learned"]
+        assert cell["tp"] + cell["fp"] + cell["fn"] + cell["tn"] == TINY["warning_seeds"], persona
+        assert summary["closed_loop"]["following-v1"][persona]["learned"]["episodes"] == TINY["warning_seeds"]
+    learned = summary["comparison"]["following-v1"]["pooled"]["step"]["learned"]
+    assert set(learned["against"]) == set(summary["systems"]) and learned["point"]["n"] > 0
+    assert "Learned warning policy" in (tmp_path / "out" / "report.md").read_text()
+    assert {"roc-following-v1.png", "lead-times.png"} <= {f.name for f in (tmp_path / "out" / "figures").iterdir()}
+    with pytest.raises(
+        ConfigError, match=r"warning_policies\['riskwarn/Following-v1'\]='nowhere.zip' is not a model file"
+    ):
+        PopulationConfig.from_dict({**TINY, "warning_policies": {"riskwarn/Following-v1": "nowhere.zip"}})
