@@ -16,6 +16,7 @@ warning, a safer closed loop?
 from __future__ import annotations
 
 import functools
+import hashlib
 import math
 from pathlib import Path
 from typing import Any
@@ -101,8 +102,11 @@ def _evaluate(config: PopulationConfig, out: Path, store: ResultStore, show_prog
                 ]
     _run("warnings", phase2, store, config, show_progress)
     _run("closed loop", closed, store, config, show_progress)
+    digests = {f: file_digest(path) for f, path in config.warning_policies.items()}  # a new model: new episodes
     learned = [
-        PopulationJob("learned", j.family, j.persona, j.seed) for j in phase2 if j.family in config.warning_policies
+        PopulationJob("learned", j.family, j.persona, j.seed, digests[j.family])
+        for j in phase2
+        if j.family in config.warning_policies
     ]
     _run("learned policy", learned, store, config, show_progress)
     expected = [j.key for j in phase1 + phase2 + closed + learned]
@@ -112,6 +116,11 @@ def _evaluate(config: PopulationConfig, out: Path, store: ResultStore, show_prog
     summary["ignored_rows"] = {"other_config": store.foreign_rows, "quarantined_lines": store.quarantined}
     write_population_outputs(out, summary, config)
     return summary
+
+
+def file_digest(path: str) -> str:
+    """A short content hash of a file (the learned episodes' key names the model they were made with)."""
+    return hashlib.sha256(Path(path).read_bytes()).hexdigest()[:16]
 
 
 def population_table(config: PopulationConfig, rows: list[dict[str, Any]]) -> dict[str, dict[str, Any]]:

@@ -168,10 +168,14 @@ class PopulationConfig(Config):
         return hashlib.sha256(text.encode()).hexdigest()[:16]
 
     def protocol_dict(self) -> dict[str, Any]:
-        """The keys that determine the episodes (not how they are computed or summarised)."""
+        """The keys that determine the episodes (not how they are computed or summarised).
+
+        Not ``warning_policies``: adding a policy to a finished run adds its episodes and keeps the others.
+        """
         d = self.to_dict()
         for key in ("backend", "workers", "ray_address", "figures", "sweep_points", "sweep_decades"):
             d.pop(key)
         for key in ("ttc_sweep_max_s", "bootstrap_resamples", "bootstrap_seed"):
             d.pop(key)
+        d.pop("warning_policies")  # the learned episodes' keys carry their model's content hash instead
         return d

@@ -135,3 +135,31 @@ def test_a_warning_policy_trains_with_a_tiny_budget(tmp_path, task_id):
         assert {"r", "l", "crashed", "tp", "fp", "fn", "tn"} <= set(next(csv.reader(f)))
     with pytest.raises(ConfigError, match=r"has its own reward; use 'env'"):
         make_env(task_id, reward="personalized_penalty")
+
+
+@pytest.mark.parametrize(
+    ("task_id", "model"),
+    [
+        ("riskwarn/FollowingWarning-v1", "models/ppo_FollowingWarning-v1_env/model.zip"),
+        ("riskwarn/IntersectionWarning-v1", "models/ppo_IntersectionWarning-v1_env/model.zip"),
+    ],
+)
+def test_committed_warning_policies_load_and_keep_their_operating_points(task_id, model):
+    """docs/rl.md: following warns at some steps (step FP rate 0.14 on held-out seeds), intersection never."""
+    from pathlib import Path
+
+    from riskwarn_env.evaluation.population_episodes import load_warning_policy
+
+    policy, kwargs = load_warning_policy(str(Path(__file__).parents[2] / model))
+    env = make_env(task_id, env_kwargs=kwargs)
+    warned = []
+    for seed in (900_000, 900_001, 900_002):
+        obs, _ = env.reset(seed=seed)
+        while True:
+            action = int(policy.predict(obs, deterministic=True)[0])
+            warned.append(action)
+            obs, _, terminated, truncated, _ = env.step(action)
+            if terminated or truncated:
+                break
+    share = float(np.mean(warned))
+    assert (0.0 < share < 0.6) if task_id.startswith("riskwarn/Following") else share == 0.0

@@ -187,8 +187,13 @@ def test_a_learned_warning_policy_is_one_more_system(tmp_path):
     budget = {"n_timesteps": 128, "n_steps": 64, "batch_size": 64, "n_epochs": 1, "n_envs": 2}
     train("riskwarn/FollowingWarning-v1", "ppo", tmp_path / "policy", overrides=budget)
     policies = {"riskwarn/Following-v1": str(tmp_path / "policy" / "model.zip")}
+    before = evaluate_population(PopulationConfig.from_dict(TINY), tmp_path / "out", show_progress=False)
+    rows_before = len((tmp_path / "out" / "episodes.jsonl").read_text().splitlines())
     config = PopulationConfig.from_dict({**TINY, "warning_policies": policies, "figures": True})
-    summary = evaluate_population(config, tmp_path / "out", show_progress=False)
+    summary = evaluate_population(config, tmp_path / "out", show_progress=False)  # the same run, plus the policy
+    rows_after = len((tmp_path / "out" / "episodes.jsonl").read_text().splitlines())
+    assert rows_after - rows_before == len(TINY["personas"]) * TINY["warning_seeds"]  # only the policy's drives
+    assert json.dumps(summary["roc"], sort_keys=True) == json.dumps(before["roc"], sort_keys=True)
     for persona, table in summary["warnings"]["following-v1"].items():
         cell = table["learned"]
         assert cell["tp"] + cell["fp"] + cell["fn"] + cell["tn"] == TINY["warning_seeds"], persona
