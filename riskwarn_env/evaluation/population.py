@@ -197,10 +197,6 @@ def _compact(points: list[dict]) -> list[dict]:
     return [{k: p[k] for k in ("threshold", "fn_rate", "fp_rate", "n")} for p in points]
 
 
-def _at(points: list[dict], threshold: float) -> dict:
-    return min(points, key=lambda p: abs(math.log(p["threshold"]) - math.log(threshold)))
-
-
 def best_fn_at(points: list[dict], fp_rate: float) -> float:
     """The lowest FN rate a curve reaches with an FP rate no higher than ``fp_rate`` (NaN if none)."""
     ok = [p["fn_rate"] for p in points if not math.isnan(p["fp_rate"]) and p["fp_rate"] <= fp_rate + 1e-12]
@@ -262,7 +258,7 @@ def summarise_population(config: PopulationConfig, rows: list[dict[str, Any]]) -
         tests = [r for r in mine if not by_construction(r["persona"])]
         summary["roc"][fname] = _roc(config, systems, groups, {"pooled": mine, "pooled_tests": tests})
         summary["comparison"][fname] = {
-            scope: _comparison(config, systems, rows) for scope, rows in (("pooled", mine), ("pooled_tests", tests))
+            scope: _comparison(config, systems, scoped) for scope, scoped in (("pooled", mine), ("pooled_tests", tests))
         }
         summary["lead_time"][fname] = _lead_times(config, systems, groups, mine)
         summary["closed_loop"][fname] = _closed_loop(config, groups, [r for r in closed if r["family"] == f])
@@ -463,13 +459,13 @@ def _lead_times(config: PopulationConfig, systems: list[str], groups: dict[str, 
                 "lead": {**_mean_ci([a for a, _ in pairs], config), "values": [round(a, 3) for a, _ in pairs]},
                 "before_conflict": _mean_ci([b for _, b in pairs], config),
             }
-    earlier = []
-    for r, p, b in zip(
-        rows, _first_warnings(config, "personalized", rows), _first_warnings(config, "baseline", rows), strict=True
-    ):
-        del r
-        if p is not None and b is not None:
-            earlier.append(p[1] - b[1])  # personalized's time before the conflict minus the baseline's
+    earlier = [  # personalized's time before the conflict minus the baseline's, where both warned
+        p[1] - b[1]
+        for p, b in zip(
+            _first_warnings(config, "personalized", rows), _first_warnings(config, "baseline", rows), strict=True
+        )
+        if p is not None and b is not None
+    ]
     out["personalized_earlier_than_baseline"] = _mean_ci(earlier, config)
     return out
 
@@ -515,7 +511,6 @@ def _open_loop_counts(config: PopulationConfig, row: dict, system: str) -> dict[
     if system == "none":
         warned = np.zeros(len(s["time_s"]), dtype=bool)
     else:
-        name = "personalized" if system == "personalized" else system
-        e = _episodes(config, [row], name)[0]
-        warned = e.warns(_thresholds(config, name)[1])
+        e = _episodes(config, [row], system)[0]
+        warned = e.warns(_thresholds(config, system)[1])
     return closed_loop_counts(s["ttc_s"], s["acceleration_mps2"], warned, row["crashed"])
