@@ -44,6 +44,33 @@ def _names(key: str, values: Any) -> tuple[str, ...]:
     return names
 
 
+def check_disjoint_seeds(first_a: int, count_a: int, first_b: int, count_b: int) -> None:
+    """Raise :class:`ConfigError` if the estimation seeds [a, a + n) and the warning seeds [b, b + m) overlap."""
+    if first_a < first_b + count_b and first_b < first_a + count_a:
+        raise ConfigError("the estimation and warning seed ranges overlap; the warning phase must use fresh seeds")
+
+
+def check_shared_keys(config: Any) -> None:
+    """Validate and set the keys every evaluation config has.
+
+    The estimators, where episodes run, the figures flag, and the nested warning and planner configs
+    (typed once validated).
+    """
+    set_ = object.__setattr__
+    estimators = _names("estimators", config.estimators)
+    for e in estimators:
+        check_choice("estimators[]", e, ESTIMATORS)
+    set_(config, "estimators", estimators)
+    check_choice("warning_estimator", config.warning_estimator, estimators)
+    check_choice("backend", config.backend, BACKENDS)
+    if config.ray_address is not None and not isinstance(config.ray_address, str):
+        raise ConfigError(f"ray_address={config.ray_address!r} must be a string")
+    set_(config, "figures", check_bool("figures", config.figures))
+    for key, cls in (("warning_config", WarningConfig), ("planner_config", RiskMapsConfig)):
+        value = getattr(config, key)
+        set_(config, key, value if isinstance(value, cls) else cls.from_dict(value))
+
+
 def _medium_risk_overrides() -> dict[str, dict[str, Any]]:
     """The default warning-phase overrides: each family's ``MEDIUM_RISK_RANGES``."""
     return {
@@ -121,14 +148,8 @@ class EvaluationConfig(Config):
         )
         for key, (lo, hi) in INT_RANGES.items():
             set_(self, key, check_int(key, getattr(self, key), lo, hi))
-        a, b = self.estimation_first_seed, self.warning_first_seed
-        if a < b + self.seeds and b < a + self.seeds:
-            raise ConfigError("the estimation and warning seed ranges overlap; the warning phase must use fresh seeds")
-        estimators = _names("estimators", self.estimators)
-        for e in estimators:
-            check_choice("estimators[]", e, ESTIMATORS)
-        set_(self, "estimators", estimators)
-        check_choice("warning_estimator", self.warning_estimator, estimators)
+        check_disjoint_seeds(self.estimation_first_seed, self.seeds, self.warning_first_seed, self.seeds)
+        check_shared_keys(self)
         grid = check_finite_sequence(
             "continuous_risk_factors", self.continuous_risk_factors, min_length=0, max_length=100, unique=True
         )
@@ -137,13 +158,6 @@ class EvaluationConfig(Config):
             "continuous_risk_factors",
             tuple(check_driver_risk_factor(x, "continuous_risk_factors[]") for x in grid),
         )
-        check_choice("backend", self.backend, BACKENDS)
-        if self.ray_address is not None and not isinstance(self.ray_address, str):
-            raise ConfigError(f"ray_address={self.ray_address!r} must be a string")
-        set_(self, "figures", check_bool("figures", self.figures))
-        for key, cls in (("warning_config", WarningConfig), ("planner_config", RiskMapsConfig)):
-            value = getattr(self, key)
-            set_(self, key, value if isinstance(value, cls) else cls.from_dict(value))
         envs, warning_envs = {}, {}
         for key in ("env_config", "warning_env_config"):
             value = getattr(self, key)

@@ -28,7 +28,7 @@ from riskwarn_env.drivers.risk_maps import RiskMapsDriver
 from riskwarn_env.evaluation.population_config import CLOSED_LOOP_SYSTEMS, PopulationConfig
 from riskwarn_env.evaluation.population_episodes import PopulationJob, closed_loop_counts, responds, run_population_job
 from riskwarn_env.evaluation.population_report import write_population_outputs
-from riskwarn_env.evaluation.protocol import _check_out_dir, _run_phase
+from riskwarn_env.evaluation.protocol import _run_phase, run_in_directory
 from riskwarn_env.evaluation.stats import wilson_interval
 from riskwarn_env.evaluation.store import ResultStore
 from riskwarn_env.evaluation.sweeps import (
@@ -43,7 +43,6 @@ from riskwarn_env.evaluation.sweeps import (
     sweep,
 )
 from riskwarn_env.registration import FAMILY_NAMES
-from riskwarn_env.validation import ConfigError
 from riskwarn_env.warning.estimators import DriverProfile, make_estimator
 
 __all__ = ["SCHEMA", "by_construction", "evaluate_population", "summarise_population", "system_names"]
@@ -64,12 +63,7 @@ def system_names(config: PopulationConfig) -> list[str]:
 
 def evaluate_population(config: PopulationConfig, out: str | Path, *, show_progress: bool = True) -> dict[str, Any]:
     """Run (or resume) the population evaluation into ``out``; write ``summary.json`` and ``report.md``."""
-    out = Path(out)
-    if out.exists() and not out.is_dir():
-        raise ConfigError(f"--out {str(out)!r} is a file, not a directory")
-    with ResultStore(out, config.fingerprint()) as store:  # the lock first: one run per directory
-        _check_out_dir(config, out)
-        return _evaluate(config, out, store, show_progress)
+    return run_in_directory(config, out, _evaluate, show_progress)
 
 
 def _run(label: str, jobs: list[PopulationJob], store: ResultStore, config: PopulationConfig, progress: bool) -> None:
@@ -111,7 +105,7 @@ def _evaluate(config: PopulationConfig, out: Path, store: ResultStore, show_prog
     _run("learned policy", learned, store, config, show_progress)
     expected = [j.key for j in phase1 + phase2 + closed + learned]
     rows = [store.rows[k] for k in expected if k in store]
-    summary = summarise_population(config, rows)
+    summary = summarise_population(config, rows, population)
     summary["failed_episodes"] = [{"key": e["key"], "seed": e["seed"], "error": e["error"]} for e in store.errors()]
     summary["ignored_rows"] = {"other_config": store.foreign_rows, "quarantined_lines": store.quarantined}
     write_population_outputs(out, summary, config)
@@ -226,8 +220,13 @@ def curve_dominates(mine: list[dict], other: list[dict]) -> bool:
     return True
 
 
-def summarise_population(config: PopulationConfig, rows: list[dict[str, Any]]) -> dict[str, Any]:
-    """The summary (schema 2) of the rows of all phases."""
+def summarise_population(
+    config: PopulationConfig, rows: list[dict[str, Any]], population: dict[str, dict[str, Any]] | None = None
+) -> dict[str, Any]:
+    """The summary (schema 2) of the rows of all phases.
+
+    ``population``: :func:`population_table` of phase 1, if already made.
+    """
     phase1 = [r for r in rows if r["phase"] == "estimation"]
     phase2 = [r for r in rows if r["phase"] == "warning"]
     closed = [r for r in rows if r["phase"] == "closed_loop"]
@@ -239,7 +238,7 @@ def summarise_population(config: PopulationConfig, rows: list[dict[str, Any]]) -
         "personas": list(config.personas),
         "systems": systems,
         "warning_estimator": config.warning_estimator,
-        "population": {FAMILY_NAMES.get(f, f): v for f, v in population_table(config, phase1).items()},
+        "population": {FAMILY_NAMES.get(f, f): v for f, v in (population or population_table(config, phase1)).items()},
         "warnings": {},
         "roc": {},
         "comparison": {},

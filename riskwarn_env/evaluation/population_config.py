@@ -3,18 +3,16 @@
 from __future__ import annotations
 
 import dataclasses
-import hashlib
-import json
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
 from riskwarn_env.drivers.personas import POPULATION, make_driver
 from riskwarn_env.envs.config import ENV_CONFIG_CLASSES, EnvConfig
-from riskwarn_env.evaluation.config import BACKENDS, _names
+from riskwarn_env.evaluation.config import EvaluationConfig, _names, check_disjoint_seeds, check_shared_keys
 from riskwarn_env.risk.config import RiskMapsConfig
-from riskwarn_env.validation import Config, ConfigError, check_bool, check_choice, check_int, check_range
-from riskwarn_env.warning.config import ESTIMATORS, WarningConfig
+from riskwarn_env.validation import Config, ConfigError, check_choice, check_int, check_range
+from riskwarn_env.warning.config import WarningConfig
 
 __all__ = ["CLOSED_LOOP_SYSTEMS", "POPULATION_SYSTEMS", "PopulationConfig"]
 
@@ -122,21 +120,10 @@ class PopulationConfig(Config):
                 f"closed_loop_seeds={self.closed_loop_seeds} must be <= warning_seeds={self.warning_seeds} "
                 "(the closed loop re-drives phase 2's seeds)"
             )
-        a, b = self.estimation_first_seed, self.warning_first_seed
-        if a < b + self.warning_seeds and b < a + self.estimation_seeds:
-            raise ConfigError("the estimation and warning seed ranges overlap; the warning phase must use fresh seeds")
-        estimators = _names("estimators", self.estimators)
-        for e in estimators:
-            check_choice("estimators[]", e, ESTIMATORS)
-        set_(self, "estimators", estimators)
-        check_choice("warning_estimator", self.warning_estimator, estimators)
-        check_choice("backend", self.backend, BACKENDS)
-        if self.ray_address is not None and not isinstance(self.ray_address, str):
-            raise ConfigError(f"ray_address={self.ray_address!r} must be a string")
-        set_(self, "figures", check_bool("figures", self.figures))
-        for key, cls in (("warning_config", WarningConfig), ("planner_config", RiskMapsConfig)):
-            value = getattr(self, key)
-            set_(self, key, value if isinstance(value, cls) else cls.from_dict(value))
+        check_disjoint_seeds(
+            self.estimation_first_seed, self.estimation_seeds, self.warning_first_seed, self.warning_seeds
+        )
+        check_shared_keys(self)
         if not isinstance(self.env_config, Mapping):
             raise ConfigError(f"env_config must be a mapping env id -> config, got {self.env_config!r}")
         unknown = sorted(set(self.env_config) - set(ENV_CONFIG_CLASSES))
@@ -162,10 +149,7 @@ class PopulationConfig(Config):
         check_choice("family", family, ENV_CONFIG_CLASSES)
         return self.env_config.get(family) or ENV_CONFIG_CLASSES[family]()
 
-    def fingerprint(self) -> str:
-        """A short hash of :meth:`protocol_dict`: every stored row carries the fingerprint of its config."""
-        text = json.dumps(self.protocol_dict(), sort_keys=True, allow_nan=True)
-        return hashlib.sha256(text.encode()).hexdigest()[:16]
+    fingerprint = EvaluationConfig.fingerprint  # a short hash of protocol_dict(), carried by every stored row
 
     def protocol_dict(self) -> dict[str, Any]:
         """The keys that determine the episodes (not how they are computed or summarised).

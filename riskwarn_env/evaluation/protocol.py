@@ -188,14 +188,23 @@ def warning_tables(config: EvaluationConfig, rows: list[dict]) -> dict[str, Any]
     return {"counts": counts, "details": details}
 
 
-def evaluate(config: EvaluationConfig, out: str | Path, *, show_progress: bool = True) -> dict[str, Any]:
-    """Run (or resume) the protocol into ``out``; write ``summary.json``, ``episodes.csv``, ``report.md``."""
+def run_in_directory(config: Any, out: str | Path, body: Callable, show_progress: bool) -> dict[str, Any]:
+    """Open ``out`` for ``config`` and run ``body(config, out, store, show_progress)`` there.
+
+    Opening takes the directory's lock, reads the rows of the config's fingerprint and checks or writes
+    ``config.json``; ``body`` is an evaluation's phases and outputs.
+    """
     out = Path(out)
     if out.exists() and not out.is_dir():
         raise ConfigError(f"--out {str(out)!r} is a file, not a directory")
     with ResultStore(out, config.fingerprint()) as store:  # the lock first: one run per directory
         _check_out_dir(config, out)
-        return _evaluate(config, out, store, show_progress)
+        return body(config, out, store, show_progress)
+
+
+def evaluate(config: EvaluationConfig, out: str | Path, *, show_progress: bool = True) -> dict[str, Any]:
+    """Run (or resume) the protocol into ``out``; write ``summary.json``, ``episodes.csv``, ``report.md``."""
+    return run_in_directory(config, out, _evaluate, show_progress)
 
 
 def _evaluate(config: EvaluationConfig, out: Path, store: ResultStore, show_progress: bool) -> dict[str, Any]:
