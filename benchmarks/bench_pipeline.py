@@ -1,5 +1,7 @@
 """The full pipeline — env + RiskMapsDriver + warning wrapper — in steps/s, this tree next to a git ref.
 
+And both next to a bare stock highway-env ``intersection-v0`` step (its default observation, IDLE
+meta-action, same 20/10 Hz) measured in the same interleaved rounds: ``over_stock`` per tree and case.
 Both trees run the same loop (``gym.make`` → ``RiskWarningObservation`` → ``driver.act(scene)`` /
 ``env.step``) in subprocesses, interleaved ``--repeat`` times so that machine noise hits both alike. The
 ref is checked out into a temporary ``git worktree`` and imported through ``PYTHONPATH``; each run
@@ -28,8 +30,30 @@ from _common import machine_info, write_result
 
 ROOT = Path(__file__).resolve().parents[1]
 CASES = [
-    (env_id, est) for env_id in ("riskwarn/Following-v0", "riskwarn/Intersection-v0") for est in ("linear", "posterior")
+    *((env_id, est) for env_id in ("riskwarn/Following-v0", "riskwarn/Intersection-v0") for est in ("linear", "posterior")),
+    *((env_id, "robust") for env_id in ("riskwarn/Following-v1", "riskwarn/Intersection-v1")),
 ]
+STOCK = "stock highway-env intersection-v0 (IDLE)"
+TARGET_OVER_STOCK = 10.0
+STOCK_LOOP = r"""
+import json, sys, time
+import gymnasium as gym
+import highway_env
+
+seconds = float(sys.argv[1])
+env = gym.make("intersection-v0", config={"simulation_frequency": 20, "policy_frequency": 10})
+seed, steps, elapsed = 0, 0, 0.0
+env.reset(seed=seed)
+while elapsed < seconds:
+    start = time.perf_counter()
+    _, _, terminated, truncated, _ = env.step(1)
+    elapsed += time.perf_counter() - start
+    steps += 1
+    if terminated or truncated:
+        seed += 1
+        env.reset(seed=seed)
+print(json.dumps({"steps_per_s": steps / elapsed, "module": highway_env.__file__}))
+"""
 LOOP = r"""
 import json, sys, time
 import gymnasium as gym
@@ -59,8 +83,9 @@ print(json.dumps({"steps_per_s": steps / elapsed, "module": riskwarn_env.__file_
 
 def run(tree: Path, env_id: str, estimator: str, seconds: float) -> dict:
     env = {**os.environ, "PYTHONPATH": str(tree)}
+    args = [STOCK_LOOP, str(seconds)] if env_id == STOCK else [LOOP, env_id, estimator, str(seconds)]
     out = subprocess.run(
-        [sys.executable, "-c", LOOP, env_id, estimator, str(seconds)],
+        [sys.executable, "-c", *args],
         env=env,
         cwd=tree,
         capture_output=True,
@@ -88,8 +113,10 @@ def main() -> None:
         try:
             trees = {"this tree": ROOT, f"ref {ref}": worktree}
             runs: dict[str, dict[str, list[float]]] = {t: {f"{e} ({s})": [] for e, s in CASES} for t in trees}
+            stock: list[float] = []
             modules = {}
             for _ in range(args.repeat):
+                stock.append(run(ROOT, STOCK, "", args.seconds)["steps_per_s"])
                 for env_id, est in CASES:
                     for label, tree in trees.items():
                         r = run(tree, env_id, est, args.seconds)
@@ -104,22 +131,29 @@ def main() -> None:
         }
         for case in runs["this tree"]
     }
+    stock_rate = float(np.median(stock))
     for row in rows.values():
         base = row[f"ref {ref}"]["steps_per_s_median"]
         row["speedup"] = round(row["this tree"]["steps_per_s_median"] / base, 2)
+        row["over_stock"] = {
+            label: round(row[label]["steps_per_s_median"] / stock_rate, 2) for label in ("this tree", f"ref {ref}")
+        }
     result = {
         "benchmark": "pipeline",
         "against": ref,
         "seconds": args.seconds,
         "repeat": args.repeat,
         "modules": modules,
+        "stock": {"name": STOCK, "steps_per_s_median": round(stock_rate, 1), "runs": [round(x, 1) for x in stock]},
+        "target_over_stock": TARGET_OVER_STOCK,
         "rows": rows,
         "machine": machine_info(),
     }
     out = write_result(args.out, result)
     for case, row in rows.items():
-        cells = "  ".join(f"{k}: {v['steps_per_s_median']:7.1f}" for k, v in row.items() if isinstance(v, dict))
-        print(f"{case:45s} {cells}  speedup {row['speedup']}")
+        cells = "  ".join(f"{k}: {v['steps_per_s_median']:7.1f}" for k, v in row.items() if k.startswith(("this", "ref")))
+        print(f"{case:45s} {cells}  speedup {row['speedup']}  over stock {row['over_stock']}")
+    print(f"{STOCK}: {stock_rate:.1f} steps/s")
     print(f"wrote {out}")
 
 

@@ -8,7 +8,7 @@ import numpy as np
 from highway_env.vehicle.controller import ControlledVehicle
 from highway_env.vehicle.kinematics import Vehicle
 
-__all__ = ["EGO_COLOR", "OTHER_COLOR", "EgoVehicle", "ScriptedVehicle", "SpeedCommand"]
+__all__ = ["EGO_COLOR", "OTHER_COLOR", "EgoVehicle", "RouteLaneTracking", "ScriptedVehicle", "SpeedCommand"]
 
 EGO_COLOR = (50, 200, 0)
 """Green, as in the paper's figures."""
@@ -16,7 +16,38 @@ OTHER_COLOR = (220, 50, 50)
 """Red."""
 
 
-class EgoVehicle(ControlledVehicle):
+class RouteLaneTracking:
+    """``lane_index`` from the lanes a route-following vehicle can be on, not from the whole network.
+
+    highway-env's ``Vehicle.on_state_update`` looks the closest lane up over every lane of the network at
+    every frame (``RoadNetwork.get_closest_lane_index``: 30 % of an intersection step). A vehicle of these
+    scenarios steers along its target lane and its route, so the closest lane is one of: the lane it is on,
+    its target lane, the lanes of its route ahead (``route`` is popped as it goes). The same measure
+    (``distance_with_heading``) picks among them. Nothing in the dynamics reads ``lane_index`` (steering
+    follows ``target_lane_index``), so trajectories are unchanged.
+    """
+
+    def on_state_update(self) -> None:
+        """Track ``lane_index``/``lane`` among the candidate lanes; record the history as highway-env does."""
+        road = self.road
+        if not road:
+            return
+        net = road.network
+        candidates = {self.lane_index: None, self.target_lane_index: None}
+        for index in (self.route or ())[:2]:
+            candidates.setdefault(index if index[2] is not None else (*index[:2], 0))
+        best, best_distance = self.lane_index, np.inf
+        for index in candidates:
+            distance = net.get_lane(index).distance_with_heading(self.position, self.heading)
+            if distance < best_distance:
+                best, best_distance = index, distance
+        self.lane_index = best
+        self.lane = net.get_lane(best)
+        if road.record_history:
+            self.history.appendleft(self.create_from(self))
+
+
+class EgoVehicle(RouteLaneTracking, ControlledVehicle):
     """The ego: its longitudinal acceleration is the env's action, its steering follows its route.
 
     The command is held for all frames of a step and clipped so that the ego never drives backwards
@@ -59,7 +90,7 @@ class SpeedCommand:
     max_acceleration_mps2: float = 2.0
 
 
-class ScriptedVehicle(ControlledVehicle):
+class ScriptedVehicle(RouteLaneTracking, ControlledVehicle):
     """Traffic that follows its route at scripted speeds and never yields (nor sees the ego).
 
     ``speed_commands`` are applied in time order: the vehicle tracks the target speed with a
