@@ -13,7 +13,6 @@ from __future__ import annotations
 
 import argparse
 import csv
-import json
 import math
 import sys
 from pathlib import Path
@@ -72,20 +71,13 @@ class Policy:
         elif spec == "random":
             pass
         elif spec.endswith(".zip"):
-            import stable_baselines3 as sb3  # the rl extra: only for trained models
+            from riskwarn_env.evaluation.saved_policy import load_policy
 
-            path = Path(spec)
-            if not path.is_file():
-                raise ConfigError(f"model {spec} does not exist")
-            try:
-                meta = json.loads((path.parent / "config.json").read_text())
-                algo, self.observe_warnings = meta["algo"], meta["observe_warnings"]
-            except (OSError, ValueError, KeyError, TypeError) as err:
-                raise ConfigError(
-                    f"model {spec}: no readable config.json with 'algo' and 'observe_warnings' beside it ({err})"
-                ) from None
-            algos = {"ppo": sb3.PPO, "sac": sb3.SAC}
-            self.model = algos[check_choice(f"model {spec}: algo", algo, algos)].load(path, device="cpu")
+            self.model = load_policy(spec)  # applies the training's observation normalisation
+            meta = self.model.config
+            if not isinstance(meta.get("observe_warnings"), bool) or "algo" not in meta:
+                raise ConfigError(f"model {spec}: no config.json with 'algo' and 'observe_warnings' beside it")
+            self.observe_warnings = meta["observe_warnings"]
         else:
             raise ConfigError(f"unknown driver {spec!r}; use risk_maps:<alpha>, idm, constant, random or a model.zip")
 

@@ -1,13 +1,17 @@
 """Train an SB3 driver: ``python -m agents.train --env riskwarn/Following-v0 --algo ppo``.
 
 Hyperparameters come from ``configs/<algo>.yml`` (RL-Zoo style: keyed by env id, ``default`` merged
-under it). Writes ``<out>/model.zip``, ``<out>/monitor.csv`` (per-episode return, length, crashes and
-warning counters via ``Monitor(info_keywords=...)``) and ``<out>/config.json``.
+under it). Writes the RL Zoo's layout: ``<out>/model.zip``, ``<out>/config.json`` (every hyperparameter,
+the seed, the training time and steps/s), ``<out>/vecnormalize.pkl`` when trained with ``normalize``
+(VecNormalize's statistics, applied by :func:`riskwarn_env.evaluation.saved_policy.load_policy`), and
+``<out>/monitor/`` (per-episode return, length, crashes and warning counters via
+``Monitor(info_keywords=...)``). Same seed, same hyperparameters: the same model.
 """
 
 from __future__ import annotations
 
 import argparse
+import inspect
 import json
 import sys
 import time
@@ -18,6 +22,7 @@ import yaml
 
 from agents.envs import REWARDS, env_factory
 from riskwarn_env import TASK_IDS
+from riskwarn_env.evaluation.saved_policy import NORMALIZATION_FILE
 from riskwarn_env.validation import ConfigError, check_choice
 
 ALGOS = ("ppo", "sac")
@@ -34,7 +39,43 @@ EPISODE_KEYWORDS = (
 )
 TASK_EPISODE_KEYWORDS = ("crashed", "tp", "fp", "fn", "tn")
 """What ``Monitor`` logs per episode of a warning task (its info keys)."""
-ENV_KEYS = ("n_timesteps", "policy", "n_envs", "vec_env", "reward", "warning_penalty", "observe_warnings", "env_kwargs")
+BARE_EPISODE_KEYWORDS = ("crashed", "arrived")
+"""What ``Monitor`` logs per episode of the bare env (``warning_wrapper: false``)."""
+ENV_KEYS = (
+    "n_timesteps",
+    "policy",
+    "n_envs",
+    "vec_env",
+    "reward",
+    "warning_penalty",
+    "observe_warnings",
+    "warning_wrapper",
+    "normalize",
+    "env_kwargs",
+)
+NORMALIZE_KEYS = ("norm_obs", "norm_reward", "clip_obs", "clip_reward")
+"""What ``normalize`` may set of VecNormalize (``true`` = its defaults; gamma is the algorithm's)."""
+
+
+def normalize_kwargs(value: Any) -> dict[str, Any] | None:
+    """``normalize``: false/absent → None; true → VecNormalize's defaults; a mapping of :data:`NORMALIZE_KEYS`."""
+    if value is None or value is False:
+        return None
+    if value is True:
+        return {}
+    if not isinstance(value, dict):
+        raise ConfigError(f"normalize={value!r} must be a bool or a mapping of {list(NORMALIZE_KEYS)}")
+    unknown = sorted(set(value) - set(NORMALIZE_KEYS))
+    if unknown:
+        raise ConfigError(f"normalize has unknown key(s) {unknown}; allowed: {list(NORMALIZE_KEYS)}")
+    return dict(value)
+
+
+def episode_keywords(env_id: str, hp: dict[str, Any]) -> tuple[str, ...]:
+    """The info keys ``Monitor`` logs per episode for this env and these hyperparameters."""
+    if env_id in TASK_IDS:
+        return TASK_EPISODE_KEYWORDS
+    return EPISODE_KEYWORDS if hp.get("warning_wrapper", True) else BARE_EPISODE_KEYWORDS
 
 
 def load_hyperparameters(algo: str, env_id: str, path: str | Path | None = None) -> dict[str, Any]:
@@ -59,7 +100,7 @@ def train(
     """Train and save; returns the model."""
     import stable_baselines3 as sb3
     from stable_baselines3.common.env_util import make_vec_env
-    from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv
+    from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv, VecNormalize
 
     check_choice("algo", algo, ALGOS)
     hp = {**load_hyperparameters(algo, env_id, config), **(overrides or {})}
@@ -67,33 +108,56 @@ def train(
     vec_cls = {"dummy": DummyVecEnv, "subproc": SubprocVecEnv}[
         check_choice("vec_env", hp["vec_env"], ("dummy", "subproc"))
     ]
-    out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
+    normalize = normalize_kwargs(hp.get("normalize"))
     thunk = env_factory(
         env_id,
         reward=hp["reward"],
         warning_penalty=float(hp["warning_penalty"]),
         observe_warnings=hp["observe_warnings"],
         env_kwargs=hp["env_kwargs"],
+        warning_wrapper=hp.get("warning_wrapper", True),
     )
+    thunk()  # a bad key fails here, before a directory or worker processes exist
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    (out / NORMALIZATION_FILE).unlink(missing_ok=True)  # never leave an older run's statistics beside a new model
     venv = make_vec_env(
         thunk,
         n_envs=int(hp["n_envs"]),
         seed=seed,
         vec_env_cls=vec_cls,
         monitor_dir=str(out / "monitor"),
-        monitor_kwargs={"info_keywords": TASK_EPISODE_KEYWORDS if env_id in TASK_IDS else EPISODE_KEYWORDS},
+        monitor_kwargs={"info_keywords": episode_keywords(env_id, hp)},
     )
+    if normalize is not None:
+        venv = VecNormalize(venv, gamma=float(hp.get("gamma", 0.99)), **normalize)
     algo_kwargs = {k: v for k, v in hp.items() if k not in ENV_KEYS}
     cls = {"ppo": sb3.PPO, "sac": sb3.SAC}[algo]
+    allowed = set(inspect.signature(cls.__init__).parameters) - {"self", "policy", "env", "seed", "device", "verbose"}
+    unknown = sorted(set(algo_kwargs) - allowed)
+    if unknown:
+        raise ConfigError(
+            f"unknown {algo} hyperparameter(s) {unknown}; env keys: {list(ENV_KEYS)}; {algo} keys: {sorted(allowed)}"
+        )
     model = cls(hp["policy"], venv, seed=seed, device="cpu", verbose=verbose, **algo_kwargs)
+    timesteps = int(float(hp["n_timesteps"]))
     start = time.perf_counter()
-    model.learn(total_timesteps=int(float(hp["n_timesteps"])))
+    model.learn(total_timesteps=timesteps)
+    elapsed_s = time.perf_counter() - start
     model.save(out / "model.zip")
+    if normalize is not None:
+        venv.save(str(out / NORMALIZATION_FILE))
     venv.close()
     (out / "config.json").write_text(
         json.dumps(
-            {"env_id": env_id, "algo": algo, "seed": seed, **hp, "train_time_s": round(time.perf_counter() - start, 1)},
+            {
+                "env_id": env_id,
+                "algo": algo,
+                "seed": seed,
+                **hp,
+                "train_time_s": round(elapsed_s, 1),
+                "train_steps_per_s": round(timesteps / elapsed_s, 1),
+            },
             indent=2,
         )
     )

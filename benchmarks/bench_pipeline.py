@@ -30,7 +30,11 @@ from _common import machine_info, write_result
 
 ROOT = Path(__file__).resolve().parents[1]
 CASES = [
-    *((env_id, est) for env_id in ("riskwarn/Following-v0", "riskwarn/Intersection-v0") for est in ("linear", "posterior")),
+    *(
+        (env_id, est)
+        for env_id in ("riskwarn/Following-v0", "riskwarn/Intersection-v0")
+        for est in ("linear", "posterior")
+    ),
     *((env_id, "robust") for env_id in ("riskwarn/Following-v1", "riskwarn/Intersection-v1")),
 ]
 STOCK = "stock highway-env intersection-v0 (IDLE)"
@@ -151,7 +155,9 @@ def main() -> None:
     }
     out = write_result(args.out, result)
     for case, row in rows.items():
-        cells = "  ".join(f"{k}: {v['steps_per_s_median']:7.1f}" for k, v in row.items() if k.startswith(("this", "ref")))
+        cells = "  ".join(
+            f"{k}: {v['steps_per_s_median']:7.1f}" for k, v in row.items() if k.startswith(("this", "ref"))
+        )
         print(f"{case:45s} {cells}  speedup {row['speedup']}  over stock {row['over_stock']}")
     print(f"{STOCK}: {stock_rate:.1f} steps/s")
     print(f"wrote {out}")

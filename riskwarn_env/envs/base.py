@@ -20,6 +20,10 @@ Reward (per step; every term is normalised so that its episode total is of order
     reward_collision = −collision_penalty                                 on the step the ego crashes
     reward_comfort   = −comfort_weight · (a / 3 m/s²)² · Δt / duration_s   a: mean acceleration of the step
     reward_arrival   = +arrival_weight · (duration_s − t) / duration_s     on the step the goal is reached
+    reward_speeding  = −speeding_weight · max(Δs − v_des·Δt, 0) / (v_des · duration_s)   metres beyond v_des
+
+``speeding_weight`` is 0 in ``-v0`` and 2 in ``-v1``: there a metre beyond the desired speed's earns its
+progress and loses twice that, so no policy gains by speeding (the arrival bonus alone would pay it).
 
 Termination: the ego crashed or reached the goal. Truncation: ``duration_s`` elapsed.
 """
@@ -250,15 +254,23 @@ class RiskWarnEnv(AbstractEnv):
 
     @staticmethod
     def _zero_reward_terms() -> dict[str, float]:
-        return {"reward_progress": 0.0, "reward_collision": 0.0, "reward_comfort": 0.0, "reward_arrival": 0.0}
+        return {
+            "reward_progress": 0.0,
+            "reward_collision": 0.0,
+            "reward_comfort": 0.0,
+            "reward_arrival": 0.0,
+            "reward_speeding": 0.0,
+        }
 
     def _rewards(self, action: Any) -> dict[str, float]:
         """The reward terms of the step just simulated (the module docstring; ``docs/environments.md``)."""
         cfg = self.env_config
         dt = 1.0 / cfg.policy_frequency_hz
         arrived = self.has_arrived() and not self.vehicle.crashed
+        scale_m = self.desired_speed_mps * cfg.duration_s
+        excess_m = max(self._progress_m - self.desired_speed_mps * dt, 0.0)
         return {
-            "reward_progress": cfg.progress_weight * self._progress_m / (self.desired_speed_mps * cfg.duration_s),
+            "reward_progress": cfg.progress_weight * self._progress_m / scale_m,
             "reward_collision": -cfg.collision_penalty if self.vehicle.crashed else 0.0,
             "reward_comfort": -cfg.comfort_weight
             * (self.last_acceleration_mps2 / COMFORT_REFERENCE_MPS2) ** 2
@@ -267,6 +279,7 @@ class RiskWarnEnv(AbstractEnv):
             "reward_arrival": cfg.arrival_weight * max(cfg.duration_s - self.time, 0.0) / cfg.duration_s
             if arrived
             else 0.0,
+            "reward_speeding": -cfg.speeding_weight * excess_m / scale_m,
         }
 
     def _reward(self, action: Any) -> float:

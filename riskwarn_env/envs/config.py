@@ -41,6 +41,7 @@ FLOAT_RANGES = {
     "collision_penalty": (0.0, 1000.0, False),
     "comfort_weight": (0.0, 1000.0, False),
     "arrival_weight": (0.0, 1000.0, False),
+    "speeding_weight": (0.0, 1000.0, False),
     "scaling_px_per_m": (0.0, 100.0, True),
 }
 """Allowed values of the real keys: (low, high, low excluded)."""
@@ -90,6 +91,8 @@ class EnvConfig(Config):
     """Reward −comfort_weight·(a / 3 m/s²)² per step."""
     arrival_weight: float = 1.0
     """Reward +arrival_weight × (fraction of the duration left) on reaching the goal."""
+    speeding_weight: float = 0.0
+    """Reward −speeding_weight per metre made beyond the desired speed's (scaled as the progress); ``-v1``: 2."""
     scenario_ranges: Mapping[str, tuple[float, float]] = dataclasses.field(default_factory=dict)
     """Ranges of the scenario parameters drawn at reset, as a partial update of the env's defaults."""
     screen_width_px: int = 800
@@ -285,6 +288,8 @@ class CalmFollowingConfig(FollowingConfig):
     confident drivers (a lead that stops makes everyone brake hard, a mild one nobody)."""
 
     duration_s: float = 16.0
+    speeding_weight: float = 2.0
+    """Progress beyond the desired speed earns nothing net and costs as much again (``docs/environments.md``)."""
 
 
 @dataclasses.dataclass(frozen=True, eq=False)
@@ -309,6 +314,8 @@ class CalmIntersectionConfig(IntersectionConfig):
     )
 
     duration_s: float = 19.0
+    speeding_weight: float = 2.0
+    """Progress beyond the desired speed earns nothing net and costs as much again (``docs/environments.md``)."""
 
 
 ENV_CONFIG_CLASSES: dict[str, type[EnvConfig]] = {

@@ -11,10 +11,8 @@ re-driving. ``closed_loop``: the persona (with its warning response on) hears on
 from __future__ import annotations
 
 import dataclasses
-import json
 import math
 import traceback
-from pathlib import Path
 from typing import Any
 
 import gymnasium as gym
@@ -25,8 +23,8 @@ from riskwarn_env.drivers.personas import make_driver
 from riskwarn_env.envs.warning_task import TASK_FAMILIES
 from riskwarn_env.episode import run_episode
 from riskwarn_env.evaluation.population_config import PopulationConfig
+from riskwarn_env.evaluation.saved_policy import SavedPolicy, load_policy
 from riskwarn_env.evaluation.sweeps import warning_onsets
-from riskwarn_env.validation import ConfigError
 from riskwarn_env.warning.estimators import DriverProfile
 from riskwarn_env.warning.system import WarningSystem
 
@@ -197,20 +195,12 @@ def _warned(series: dict[str, Any], signal: str, threshold: float, ttc_threshold
 
 
 TASK_OF_FAMILY = {family: task for task, family in TASK_FAMILIES.items()}
-_POLICIES: dict[str, Any] = {}
 
 
-def load_warning_policy(path: str) -> tuple[Any, dict[str, Any]]:
-    """An SB3 PPO warning policy and its task's ``env_kwargs`` (from the ``config.json`` beside it); cached."""
-    if path not in _POLICIES:
-        try:
-            from stable_baselines3 import PPO  # the optional rl extra
-        except ImportError:
-            raise ConfigError('warning_policies need stable-baselines3: pip install "riskwarn-env[rl]"') from None
-        config_file = Path(path).with_name("config.json")
-        kwargs = json.loads(config_file.read_text()).get("env_kwargs", {}) if config_file.is_file() else {}
-        _POLICIES[path] = (PPO.load(path, device="cpu"), kwargs)
-    return _POLICIES[path]
+def load_warning_policy(path: str) -> tuple[SavedPolicy, dict[str, Any]]:
+    """A saved warning policy (normalisation applied) and its task's ``env_kwargs`` (from its ``config.json``)."""
+    policy = load_policy(path)
+    return policy, policy.config.get("env_kwargs", {})
 
 
 def _learned(job: PopulationJob, config: PopulationConfig) -> dict[str, Any]:

@@ -163,3 +163,53 @@ def test_committed_warning_policies_load_and_keep_their_operating_points(task_id
                 break
     share = float(np.mean(warned))
     assert (0.0 < share < 0.6) if task_id.startswith("riskwarn/Following") else share == 0.0
+
+
+def test_normalised_bare_env_training_saves_its_statistics_and_the_loader_applies_them(tmp_path):
+    """``warning_wrapper: false`` + ``normalize``: the RL Zoo layout, and predictions on raw observations."""
+    from stable_baselines3.common.vec_env import VecNormalize
+
+    from riskwarn_env.evaluation.saved_policy import load_policy
+
+    budget = {"n_timesteps": 128, "n_steps": 64, "batch_size": 64, "n_epochs": 1, "n_envs": 2}
+    hp = {**budget, "warning_wrapper": False, "observe_warnings": False, "normalize": {"norm_reward": True}}
+    model = train("riskwarn/Following-v1", "ppo", tmp_path, overrides=hp)
+    config = json.loads((tmp_path / "config.json").read_text())
+    assert config["normalize"] == {"norm_reward": True} and config["train_steps_per_s"] > 0
+    stats = VecNormalize.load(str(tmp_path / "vecnormalize.pkl"), model.get_env().venv)
+    assert stats.obs_rms.count > 100  # it saw the training's observations
+    policy = load_policy(tmp_path / "model.zip")
+    obs, _ = gym.make("riskwarn/Following-v1").reset(seed=0)
+    expected = model.predict(stats.normalize_obs(obs), deterministic=True)[0]
+    np.testing.assert_allclose(policy.predict(obs)[0], expected)
+    assert not np.allclose(stats.normalize_obs(obs), obs)
+    with next((tmp_path / "monitor").glob("*.monitor.csv")).open() as f:
+        next(f)
+        assert {"r", "l", "crashed", "arrived"} <= set(next(csv.reader(f)))
+    (tmp_path / "vecnormalize.pkl").unlink()
+    with pytest.raises(ConfigError, match=r"trained with normalize but vecnormalize\.pkl is missing"):
+        load_policy(tmp_path / "model.zip")
+
+
+def test_training_is_reproducible_with_a_seed(tmp_path):
+    budget = {"n_timesteps": 128, "n_steps": 64, "batch_size": 64, "n_epochs": 1, "n_envs": 2}
+    hp = {**budget, "warning_wrapper": False, "observe_warnings": False, "normalize": True}
+
+    def weights(run, seed):
+        model = train("riskwarn/Intersection-v1", "ppo", tmp_path / run, seed=seed, overrides=hp)
+        return np.concatenate([p.detach().numpy().ravel() for p in model.policy.parameters()])
+
+    first = weights("a", 3)
+    np.testing.assert_array_equal(first, weights("b", 3))
+    assert not np.array_equal(first, weights("c", 4))
+
+
+def test_bad_training_settings_name_the_key(tmp_path):
+    with pytest.raises(ConfigError, match=r"unknown ppo hyperparameter\(s\) \['n_step'\]"):
+        train("riskwarn/Following-v1", "ppo", tmp_path, overrides={"n_step": 64})
+    with pytest.raises(ConfigError, match="warning_wrapper=False runs no warnings"):
+        train("riskwarn/Following-v1", "ppo", tmp_path, overrides={"warning_wrapper": False, "observe_warnings": True})
+    with pytest.raises(ConfigError, match=r"normalize has unknown key\(s\) \['norm_ob'\]"):
+        train("riskwarn/Following-v1", "ppo", tmp_path, overrides={"normalize": {"norm_ob": True}})
+    with pytest.raises(ConfigError, match="warning_wrapper=1 must be a bool"):
+        make_env("riskwarn/Following-v1", warning_wrapper=1)

@@ -25,6 +25,7 @@ INFO_TYPES = {
     "reward_collision": float,
     "reward_comfort": float,
     "reward_arrival": float,
+    "reward_speeding": float,
 }
 
 
@@ -242,3 +243,44 @@ def test_show_trajectories_records_and_draws_the_history_without_changing_the_dr
     env, shown = drive(True)
     assert len(env.unwrapped.vehicle.history) > 0 and env.render().shape[2] == 3
     assert shown == drive(False)[1]
+
+
+@pytest.mark.parametrize("env_id", ENV_IDS)
+def test_vehicles_track_the_lane_the_whole_network_lookup_would_give(env_id, monkeypatch):
+    """Vehicles pick their lane among their own route's lanes; it is the network-wide closest lane every frame."""
+    from riskwarn_env.envs.vehicles import RouteLaneTracking
+
+    tracked = RouteLaneTracking.on_state_update
+    checked = []
+
+    def check(self):
+        tracked(self)
+        checked.append(self.lane_index == self.road.network.get_closest_lane_index(self.position, self.heading))
+
+    monkeypatch.setattr(RouteLaneTracking, "on_state_update", check)
+    env = gym.make(env_id, driver="risk_maps:confident")
+    for seed in (910_000, 910_001):
+        env.reset(seed=seed)
+        while not any(env.step(env.action_space.sample())[2:4]):
+            pass
+    assert len(checked) > 500 and all(checked)
+
+
+def test_speeding_earns_nothing_in_v1_and_is_unchanged_in_v0():
+    """reward_speeding = −w · max(Δs − v_des·Δt, 0) / (v_des · duration): w = 2 in -v1, 0 in -v0."""
+    for env_id, weight in (("riskwarn/Intersection-v1", 2.0), ("riskwarn/Intersection-v0", 0.0)):
+        env = gym.make(env_id)
+        env.reset(seed=910_000)
+        u = env.unwrapped
+        assert u.env_config.speeding_weight == weight
+        full = np.array([1.0], np.float32)
+        for _ in range(30):  # full throttle: beyond the desired speed within a few seconds
+            *_, info = env.step(full)
+        dt = 1.0 / u.env_config.policy_frequency_hz
+        excess_m = max(u._progress_m - u.desired_speed_mps * dt, 0.0)
+        assert u.vehicle.speed > u.desired_speed_mps + 1.0 and excess_m > 0.0
+        scale_m = u.desired_speed_mps * u.env_config.duration_s
+        assert info["reward_speeding"] == pytest.approx(-weight * excess_m / scale_m)
+        assert info["reward_progress"] + info["reward_speeding"] == pytest.approx(
+            (u._progress_m - weight * excess_m) / scale_m
+        )
