@@ -1,6 +1,7 @@
 """Compare drivers on the same seeds of both families: ``python -m agents.compare --drivers ...``.
 
-Drivers: ``risk_maps:<α>`` (a Risk Maps driver), ``idm``, ``constant`` (keeps its speed), ``random``
+Drivers: any persona spec of ``riskwarn_env.drivers.make_driver`` (``risk_maps:<α>``, ``risk_maps:defensive``,
+``hdm:normal+lag``, ...), ``idm``, ``constant`` (keeps its speed), ``random``
 (seeded uniform actions) or the path of a trained SB3 model (``model.zip``, with its ``config.json``
 beside it). Every driver runs inside ``RiskWarningObservation`` without ground truth, so the table
 reports what the warning systems do with it and which risk factor the estimator reads from its driving.
@@ -21,7 +22,8 @@ from typing import Any
 import numpy as np
 
 from agents.envs import make_env
-from riskwarn_env.drivers import Driver, IDMDriver, RiskMapsDriver
+from riskwarn_env.drivers import Driver, IDMDriver
+from riskwarn_env.drivers.personas import make_driver
 from riskwarn_env.envs.config import PAPER_ENV_IDS
 from riskwarn_env.episode import run_episode
 from riskwarn_env.registration import ENV_IDS
@@ -58,12 +60,8 @@ class Policy:
         self.observe_warnings = True
         self.model = None
         self.driver: Driver | None = None
-        if spec.startswith("risk_maps:"):
-            try:
-                alpha = float(spec.split(":", 1)[1])
-            except ValueError:
-                raise ConfigError(f"driver {spec!r}: the risk factor must be a number, e.g. risk_maps:0.5") from None
-            self.driver = RiskMapsDriver(alpha)
+        if ":" in spec and not spec.endswith(".zip"):  # any persona spec, e.g. risk_maps:0.3, hdm:normal+lag
+            self.driver = make_driver(spec)
         elif spec == "idm":
             self.driver = IDMDriver()
         elif spec == "constant":
@@ -76,10 +74,13 @@ class Policy:
             self.model = load_policy(spec)  # applies the training's observation normalisation
             meta = self.model.config
             if not isinstance(meta.get("observe_warnings"), bool) or "algo" not in meta:
-                raise ConfigError(f"model {spec}: no config.json with 'algo' and 'observe_warnings' beside it")
+                raise ConfigError(f"model {spec}: no readable config.json with 'observe_warnings' beside it")
             self.observe_warnings = meta["observe_warnings"]
         else:
-            raise ConfigError(f"unknown driver {spec!r}; use risk_maps:<alpha>, idm, constant, random or a model.zip")
+            raise ConfigError(
+                f"unknown driver {spec!r}; use a persona spec (risk_maps:<alpha>, idm:normal, ...), idm, constant, "
+                "random or a model.zip"
+            )
 
     def runner(self, env) -> Any:
         """What :func:`run_episode` drives with: the driver, or a callable on observations."""

@@ -47,22 +47,23 @@ def check_range(
     hi_open: bool = False,
 ) -> float:
     """Return ``value`` as a float, or raise :class:`ConfigError` naming ``key`` and the allowed interval."""
-    allowed = _interval(lo, hi, lo_open, hi_open)
     if isinstance(value, (bool, np.bool_)):
-        raise ConfigError(f"{key}={value!r} is a bool; expected a number in {allowed}")
+        raise ConfigError(f"{key}={value!r} is a bool; expected a number in {_interval(lo, hi, lo_open, hi_open)}")
     if not isinstance(value, (int, float, np.integer, np.floating)):  # numbers are numbers: no "15", no None
-        raise ConfigError(f"{key}={value!r} is not a number; expected a number in {allowed}")
+        raise ConfigError(
+            f"{key}={value!r} is not a number; expected a number in {_interval(lo, hi, lo_open, hi_open)}"
+        )
     try:
         x = float(value)
     except OverflowError:  # an int too large for a float
-        raise ConfigError(f"{key}={value!r} is out of range; allowed: {allowed}") from None
+        raise ConfigError(f"{key}={value!r} is out of range; allowed: {_interval(lo, hi, lo_open, hi_open)}") from None
     bad = (
         not math.isfinite(x)
         or (lo is not None and (x < lo or (lo_open and x == lo)))
         or (hi is not None and (x > hi or (hi_open and x == hi)))
     )
     if bad:
-        raise ConfigError(f"{key}={value!r} is out of range; allowed: {allowed}")
+        raise ConfigError(f"{key}={value!r} is out of range; allowed: {_interval(lo, hi, lo_open, hi_open)}")
     return x
 
 

@@ -271,7 +271,7 @@ def test_cli_errors_are_one_line_and_exit_2(tmp_path, capsys, argv, pattern):
 @pytest.mark.parametrize(
     ("drivers", "pattern"),
     [
-        (["risk_maps:abc"], "the risk factor must be a number"),
+        (["risk_maps:abc"], "unknown persona 'risk_maps:abc'"),
         (["risk_maps:0.5", "models/nowhere/model.zip"], "does not exist"),
         (["idm", "nobody"], "unknown driver 'nobody'"),
     ],

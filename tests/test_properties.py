@@ -6,7 +6,7 @@ import dataclasses
 import gymnasium as gym
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
 import riskwarn_env  # noqa: F401
@@ -140,3 +140,36 @@ def test_the_cli_config_loader_gives_a_mapping_or_a_config_error(text):
         assert isinstance(load_mapping(text), dict)
     except ConfigError:
         pass
+
+
+@settings(max_examples=300, deadline=None)
+@given(
+    st.tuples(st.floats(-8.0, 8.0), st.floats(-8.0, 8.0)),
+    st.floats(-3.2, 3.2),
+    st.floats(-3.2, 3.2),
+    st.floats(0.5, 12.0),
+    st.floats(0.3, 3.0),
+)
+def test_footprint_overlap_agrees_with_highway_env_polygons(offset, heading_ego, heading_other, length, width):
+    """The ego/other rectangle test (circle prefilter + separating axes) = highway-env's polygon check."""
+    from highway_env.utils import are_polygons_intersecting
+
+    from riskwarn_env.risk import Scene, Vehicle
+    from riskwarn_env.risk.interactions import footprints_overlap
+
+    ego = Vehicle((0.0, 0.0), heading_ego, 5.0)
+    other = Vehicle(offset, heading_other, 5.0, length_m=length, width_m=width)
+
+    def polygon(v, grow_m=0.0):
+        c, s = np.cos(v.heading_rad), np.sin(v.heading_rad)
+        half = 0.5 * np.array([v.length_m, v.width_m]) + grow_m
+        points = np.array([[-1, -1], [-1, 1], [1, 1], [1, -1]]) * half @ np.array([[c, s], [-s, c]]) + v.position_m
+        return np.vstack([points, points[:1]])
+
+    def intersecting(grow_m):
+        still = np.zeros(2)
+        return bool(are_polygons_intersecting(polygon(ego, grow_m), polygon(other, grow_m), still, still)[0])
+
+    expected = intersecting(0.0)
+    assume(intersecting(-1e-6) == expected == intersecting(1e-6))  # not touching: both tests agree on touching
+    assert bool(footprints_overlap(Scene(ego=ego, desired_speed_mps=5.0, others=(other,)))[0]) == bool(expected)

@@ -70,9 +70,7 @@ class EgoVehicle(RouteLaneTracking, ControlledVehicle):
     def act(self, action: dict | str | None = None) -> None:
         """Steer along the route and apply the commanded acceleration (``action`` is ignored)."""
         self.follow_road()
-        steering = float(
-            np.clip(self.steering_control(self.target_lane_index), -self.MAX_STEERING_ANGLE, self.MAX_STEERING_ANGLE)
-        )
+        steering = _clip(self.steering_control(self.target_lane_index), self.MAX_STEERING_ANGLE)
         acc = min(
             max(self.commanded_acceleration_mps2, -self.speed / self.frame_dt_s),
             (self.MAX_SPEED - self.speed) / self.frame_dt_s,
@@ -142,11 +140,9 @@ class ScriptedVehicle(RouteLaneTracking, ControlledVehicle):
         target = self.target_speed if command is None else command.target_speed_mps
         acc = self.KP_A * (target - self.speed)
         if command is not None:
-            acc = float(np.clip(acc, -command.max_deceleration_mps2, command.max_acceleration_mps2))
+            acc = min(max(float(acc), -command.max_deceleration_mps2), command.max_acceleration_mps2)
         acc = max(acc, -self.speed / self.frame_dt_s)
-        steering = float(
-            np.clip(self.steering_control(self.target_lane_index), -self.MAX_STEERING_ANGLE, self.MAX_STEERING_ANGLE)
-        )
+        steering = _clip(self.steering_control(self.target_lane_index), self.MAX_STEERING_ANGLE)
         Vehicle.act(self, {"steering": steering, "acceleration": acc})
 
     @classmethod
@@ -158,6 +154,11 @@ class ScriptedVehicle(RouteLaneTracking, ControlledVehicle):
         """Advance the vehicle and its script clock."""
         super().step(dt)
         self.clock_s += dt
+
+
+def _clip(x: float, limit: float) -> float:
+    """``x`` clipped to [−limit, limit] (np.clip's value, without its per-call cost on a scalar)."""
+    return min(max(float(x), -limit), limit)
 
 
 def _snapshot(vehicle: Vehicle) -> Vehicle:

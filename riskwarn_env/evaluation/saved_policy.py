@@ -26,7 +26,7 @@ NORMALIZATION_FILE = "vecnormalize.pkl"
 
 @dataclasses.dataclass(frozen=True, eq=False)
 class SavedPolicy:
-    """A loaded model, its ``config.json`` (``{}`` if absent) and its observation normaliser (or None)."""
+    """A loaded model, its ``config.json`` and its observation normaliser (or None)."""
 
     model: Any
     config: dict[str, Any]
@@ -63,13 +63,12 @@ def load_policy(path: str | Path) -> SavedPolicy:
         raise ConfigError('trained policies need stable-baselines3: pip install "riskwarn-env[rl]"') from None
     if not path.is_file():
         raise ConfigError(f"model {path} does not exist")
-    config_file = path.with_name("config.json")
     try:
-        config = json.loads(config_file.read_text()) if config_file.is_file() else {}
-    except ValueError as err:
-        raise ConfigError(f"model {path}: config.json is not JSON ({err})") from None
+        config = json.loads(path.with_name("config.json").read_text())
+        algo = config["algo"]
+    except (OSError, ValueError, KeyError, TypeError) as err:
+        raise ConfigError(f"model {path}: no readable config.json with 'algo' beside it ({err})") from None
     algos = {"ppo": sb3.PPO, "sac": sb3.SAC}
-    algo = config.get("algo", "ppo")
     if algo not in algos:
         raise ConfigError(f"model {path}: algo={algo!r} is not allowed; choose one of {sorted(algos)}")
     normalizer = None
@@ -80,6 +79,10 @@ def load_policy(path: str | Path) -> SavedPolicy:
         normalizer.training = False
     elif config.get("normalize"):
         raise ConfigError(f"model {path} was trained with normalize but {NORMALIZATION_FILE} is missing beside it")
-    policy = SavedPolicy(algos[algo].load(path, device="cpu"), config, normalizer)
+    try:
+        model = algos[algo].load(path, device="cpu")
+    except (OSError, ValueError, KeyError) as err:
+        raise ConfigError(f"model {path} could not be loaded as a {algo} model: {err}") from None
+    policy = SavedPolicy(model, config, normalizer)
     _CACHE[key] = policy
     return policy

@@ -83,8 +83,11 @@ def footprints_overlap(scene: Scene) -> np.ndarray:
         return np.zeros(0, dtype=bool)
     vehicles = scene.vehicles
     pos = np.array([v.position_m for v in vehicles])
-    heading = np.array([v.heading_rad for v in vehicles])
     half = 0.5 * np.array([(v.length_m, v.width_m) for v in vehicles])  # (B, 2)
+    reach = np.hypot(half[:, 0], half[:, 1])  # circumscribed circles: farther apart cannot overlap
+    if not np.any(np.hypot(*(pos[1:] - pos[0]).T) < reach[0] + reach[1:]):
+        return np.zeros(len(vehicles) - 1, dtype=bool)
+    heading = np.array([v.heading_rad for v in vehicles])
     axes = np.stack(
         [np.stack([np.cos(heading), np.sin(heading)], -1), np.stack([-np.sin(heading), np.cos(heading)], -1)], 1
     )

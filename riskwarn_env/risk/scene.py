@@ -8,6 +8,8 @@ moves on the straight line through its position along its heading.
 from __future__ import annotations
 
 import dataclasses
+import math
+import weakref
 from functools import cached_property
 
 import numpy as np
@@ -19,6 +21,8 @@ __all__ = ["Actuator", "Scene", "Vehicle"]
 
 MAX_COORDINATE_M = 1e7
 """Positions and path points must lie within ±this [m]."""
+_VALIDATED_PATHS: weakref.WeakValueDictionary[int, np.ndarray] = weakref.WeakValueDictionary()
+"""Read-only paths that passed the checks, by id (an entry dies with its array, so a reused id is no hit)."""
 DEFAULT_LENGTH_M = 4.5
 DEFAULT_WIDTH_M = 1.8
 
@@ -49,11 +53,14 @@ class Vehicle:
     def __post_init__(self) -> None:
         """Validate the state; raise :class:`ConfigError` naming the bad field."""
         set_ = object.__setattr__
-        pos = np.asarray(self.position_m, dtype=float)
-        if pos.shape != (2,) or not np.all(np.isfinite(pos)):
+        try:
+            x, y = (float(c) for c in self.position_m)
+        except (TypeError, ValueError):
+            raise ConfigError(f"position_m={self.position_m!r} must be two finite numbers (x, y)") from None
+        if not (math.isfinite(x) and math.isfinite(y)):
             raise ConfigError(f"position_m={self.position_m!r} must be two finite numbers (x, y)")
-        set_(self, "position_m", (float(pos[0]), float(pos[1])))
-        if np.any(np.abs(pos) > MAX_COORDINATE_M):
+        set_(self, "position_m", (x, y))
+        if abs(x) > MAX_COORDINATE_M or abs(y) > MAX_COORDINATE_M:
             raise ConfigError(
                 f"position_m={self.position_m!r} is out of range; allowed: |x|, |y| <= {MAX_COORDINATE_M:g}"
             )
@@ -63,8 +70,10 @@ class Vehicle:
         set_(self, "width_m", check_range("width_m", self.width_m, 0.0, 20.0, lo_open=True))
         set_(self, "acceleration_mps2", check_range("acceleration_mps2", self.acceleration_mps2, -50.0, 50.0))
         if self.path_m is None:
-            direction = np.array([np.cos(self.heading_rad), np.sin(self.heading_rad)])
-            path = np.stack([pos, pos + direction])
+            pos = np.array([x, y])
+            path = np.stack([pos, pos + np.array([np.cos(self.heading_rad), np.sin(self.heading_rad)])])
+        elif _VALIDATED_PATHS.get(id(self.path_m)) is self.path_m:  # a shared read-only path checked before
+            return
         else:
             path = np.asarray(self.path_m, dtype=float)
             if path.flags.writeable:  # read-only arrays are shared as they are (simulators cache lane polylines)
@@ -76,6 +85,8 @@ class Vehicle:
             if np.any(np.hypot(*np.diff(path, axis=0).T) <= 1e-9):
                 raise ConfigError("path_m has consecutive duplicate points (zero-length segments)")
         path.setflags(write=False)
+        if self.path_m is not None:
+            _VALIDATED_PATHS[id(path)] = path
         set_(self, "path_m", path)
 
 
