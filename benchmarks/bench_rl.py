@@ -138,7 +138,7 @@ def pareto_figure(env_id: str, rows: dict[str, dict[str, Any]], front: list[str]
 def run_v1(args: argparse.Namespace) -> None:
     trained: list[dict[str, Any]] = []
     if not args.skip_training:
-        jobs = [(e, v, args.timesteps) for e in FAMILIES for v in VARIANTS]
+        jobs = [(e, v, args.timesteps) for e in reversed(FAMILIES) for v in reversed(VARIANTS)]  # longest first
         with ProcessPoolExecutor(args.workers) as pool:
             for t in pool.map(train_one, jobs):
                 trained.append(t)

@@ -21,11 +21,18 @@ default:
 riskwarn/Following-v0: {}
 riskwarn/Intersection-v0: {}
 # Drivers on the calm-start families: the bare env (its reward and observation; no warnings run while
-# training, so a step costs what the env costs), VecNormalize'd observations and rewards (saved beside the
-# model as vecnormalize.pkl), a longer discount (episodes of 160-190 steps) and a little entropy. Tuned on
-# evaluation seeds 3000-3049 only, never reported (docs/rl.md); the warning-penalty variants of
-# benchmarks/bench_rl.py put the warning wrapper back (warning_wrapper: true).
-riskwarn/Following-v1: &driving_v1
+# training, so a step costs what the env costs) with VecNormalize'd observations and rewards (saved beside
+# the model as vecnormalize.pkl). The intersection needs a longer discount (it pays at the goal, 100-190
+# steps away) and a little entropy; in following the same settings did worse (0.49 vs 0.66 mean return).
+# Tuned on evaluation seeds 3000-3049 only, never reported (docs/rl.md); benchmarks/bench_rl.py's
+# warning-penalty variants put the warning wrapper back (warning_wrapper: true).
+riskwarn/Following-v1:
+  n_timesteps: !!float 2e5
+  n_envs: 8
+  warning_wrapper: false
+  observe_warnings: false
+  normalize: true
+riskwarn/Intersection-v1:
   n_timesteps: !!float 4e5
   n_envs: 8
   warning_wrapper: false
@@ -34,7 +41,6 @@ riskwarn/Following-v1: &driving_v1
   n_steps: 512
   gamma: 0.995
   ent_coef: 0.005
-riskwarn/Intersection-v1: *driving_v1
 # The warning task: the action is warn / no warning, the reward is the task's own (per step against the
 # driver's wish, a crash costs); the observation includes the running robust α̂ and the signal at it.
 riskwarn/FollowingWarning-v1: &warning_task

@@ -22,7 +22,7 @@ PACKAGE = Path(riskwarn_env.__file__).parent
 DEFERRED_IMPORTS = {
     "riskwarn_env.cli": "start-up time of the command (measured in its docstring)",
     "riskwarn_env.evaluation.backends": "ray is an optional extra",
-    "riskwarn_env.evaluation.population_episodes": "stable-baselines3 (learned warning policies) is an optional extra",
+    "riskwarn_env.evaluation.saved_policy": "stable-baselines3 (trained policies) is an optional extra",
 }
 
 
