@@ -213,3 +213,23 @@ def test_bad_training_settings_name_the_key(tmp_path):
         train("riskwarn/Following-v1", "ppo", tmp_path, overrides={"normalize": {"norm_ob": True}})
     with pytest.raises(ConfigError, match="warning_wrapper=1 must be a bool"):
         make_env("riskwarn/Following-v1", warning_wrapper=1)
+
+
+@pytest.mark.parametrize("env_id", ["riskwarn/Following-v1", "riskwarn/Intersection-v1"])
+def test_committed_v1_drivers_still_meet_their_numbers(env_id):
+    """docs/rl.md on 3 of its held-out seeds: the PPO driver (env reward) reaches ≥ 90 % of the best Risk Maps
+    persona's mean return without crashing; the penalty variants get few personalized warnings (0.2-4.6 per
+    episode over 50 seeds, at most 8.7 on these 3; every Risk Maps persona ≥ 11 over 50 seeds)."""
+    from pathlib import Path
+
+    models = Path(__file__).parents[2] / "models"
+    name = env_id.split("/")[-1]
+    variants = ("env", "personalized_penalty", "personalized_penalty_observed")
+    drivers = [str(models / f"ppo_{name}_{v}" / "model.zip") for v in variants]
+    personas = ["risk_maps:defensive", "risk_maps:normal", "risk_maps:confident"]
+    rows = compare([*drivers, *personas], [env_id], [5000, 5001, 5002])
+    plain, *penalized = rows[:3]
+    assert all(r["crash_rate"] == 0.0 for r in rows)
+    assert plain["return"] >= 0.9 * max(r["return"] for r in rows[3:])
+    fewest_persona_warnings = min(r["personalized_warnings"] for r in rows[3:])
+    assert all(p["personalized_warnings"] <= min(10.0, fewest_persona_warnings) for p in penalized)
