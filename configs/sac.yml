@@ -18,3 +18,12 @@ default:
   gradient_steps: 1
 riskwarn/Following-v0: {}
 riskwarn/Intersection-v0: {}
+# The calm-start families as PPO trains them (bare env, VecNormalize). Tried once at the intersection on
+# the tuning seeds 3000-3049: 6e4 steps learned to wait (docs/rl.md), so PPO is the -v1 driver.
+riskwarn/Following-v1: &driving_v1
+  n_timesteps: !!float 6e4
+  warning_wrapper: false
+  observe_warnings: false
+  normalize: true
+  gamma: 0.995
+riskwarn/Intersection-v1: *driving_v1
