@@ -117,7 +117,7 @@ def train(
         env_kwargs=hp["env_kwargs"],
         warning_wrapper=hp.get("warning_wrapper", True),
     )
-    thunk()  # a bad key fails here, before a directory or worker processes exist
+    thunk().close()  # a bad key fails here, before a directory or worker processes exist
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     (out / NORMALIZATION_FILE).unlink(missing_ok=True)  # never leave an older run's statistics beside a new model

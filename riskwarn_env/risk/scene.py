@@ -72,8 +72,8 @@ class Vehicle:
         if self.path_m is None:
             pos = np.array([x, y])
             path = np.stack([pos, pos + np.array([np.cos(self.heading_rad), np.sin(self.heading_rad)])])
-        elif _VALIDATED_PATHS.get(id(self.path_m)) is self.path_m:  # a shared read-only path checked before
-            return
+        elif _VALIDATED_PATHS.get(id(self.path_m)) is self.path_m and not self.path_m.flags.writeable:
+            return  # a shared read-only path, checked when it was first seen
         else:
             path = np.asarray(self.path_m, dtype=float)
             if path.flags.writeable:  # read-only arrays are shared as they are (simulators cache lane polylines)
