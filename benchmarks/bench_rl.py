@@ -23,7 +23,6 @@ import argparse
 import json
 import os
 import sys
-import time
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 from typing import Any
@@ -63,6 +62,19 @@ def model_dir(env_id: str, variant: str) -> Path:
     return ROOT / "models" / f"{VARIANTS[variant][0]}_{env_id.split('/')[-1]}_{variant}"
 
 
+def training_record(env_id: str, variant: str) -> dict[str, Any]:
+    """What the model's ``config.json`` says of its training."""
+    config = json.loads((model_dir(env_id, variant) / "config.json").read_text())
+    return {
+        "env_id": env_id,
+        "variant": variant,
+        "algo": config["algo"],
+        "timesteps": config["n_timesteps"],
+        "train_time_s": config["train_time_s"],
+        "train_steps_per_s": config["train_steps_per_s"],
+    }
+
+
 def train_one(job: tuple[str, str, float | None]) -> dict[str, Any]:
     import torch
 
@@ -70,17 +82,8 @@ def train_one(job: tuple[str, str, float | None]) -> dict[str, Any]:
     env_id, variant, timesteps = job
     algo, overrides = VARIANTS[variant]
     overrides = {**overrides, **({"n_timesteps": timesteps} if timesteps else {})}
-    start = time.perf_counter()
     train(env_id, algo, model_dir(env_id, variant), overrides=overrides)
-    config = json.loads((model_dir(env_id, variant) / "config.json").read_text())
-    return {
-        "env_id": env_id,
-        "variant": variant,
-        "algo": algo,
-        "timesteps": config["n_timesteps"],
-        "train_time_s": round(time.perf_counter() - start, 1),
-        "train_steps_per_s": config["train_steps_per_s"],
-    }
+    return training_record(env_id, variant)
 
 
 def pareto_front(points: dict[str, tuple[float, float]]) -> list[str]:
@@ -136,13 +139,14 @@ def pareto_figure(env_id: str, rows: dict[str, dict[str, Any]], front: list[str]
 
 
 def run_v1(args: argparse.Namespace) -> None:
-    trained: list[dict[str, Any]] = []
     if not args.skip_training:
         jobs = [(e, v, args.timesteps) for e in reversed(FAMILIES) for v in reversed(VARIANTS)]  # longest first
         with ProcessPoolExecutor(args.workers) as pool:
             for t in pool.map(train_one, jobs):
-                trained.append(t)
                 print("trained", t, flush=True)
+    # every training's record from its model's config.json: a rerun with --skip-training (e.g. after an
+    # interrupted evaluation) reports the same trainings
+    trained = [training_record(e, v) for e in FAMILIES for v in VARIANTS]
     seeds = list(range(args.first_seed, args.first_seed + (args.seeds or 50)))
     results, checks, fronts = {}, {}, {}
     for env_id in FAMILIES:
@@ -163,7 +167,7 @@ def run_v1(args: argparse.Namespace) -> None:
         results[env_id] = rows
         best = max(PERSONAS, key=lambda p: rows[p]["return"])
         rl = rows["env"]
-        train_s = next((t["train_time_s"] for t in trained if t["env_id"] == env_id and t["variant"] == "env"), None)
+        train_s = next(t["train_time_s"] for t in trained if t["env_id"] == env_id and t["variant"] == "env")
         points = {n: (r["return"], r["personalized_warnings"]) for n, r in rows.items()}
         front = pareto_front(points)
         fronts[env_id] = front
@@ -175,7 +179,7 @@ def run_v1(args: argparse.Namespace) -> None:
             "rl_crash_rate": rl["crash_rate"],
             "quality_met": rl["return"] >= QUALITY_SHARE * rows[best]["return"] and rl["crash_rate"] <= MAX_CRASH_RATE,
             "train_time_s": train_s,
-            "train_time_met": None if train_s is None else train_s <= MAX_TRAIN_S,
+            "train_time_met": train_s <= MAX_TRAIN_S,
             "rl_variants_on_front": [v for v in VARIANTS if v in front],
         }
         pareto_figure(env_id, rows, front, ROOT / "docs" / "figures" / f"pareto-{env_id.split('/')[-1]}.png")

@@ -171,5 +171,5 @@ def test_footprint_overlap_agrees_with_highway_env_polygons(offset, heading_ego,
         return bool(are_polygons_intersecting(polygon(ego, grow_m), polygon(other, grow_m), still, still)[0])
 
     expected = intersecting(0.0)
-    assume(intersecting(-1e-6) == expected == intersecting(1e-6))  # not touching: both tests agree on touching
+    assume(intersecting(-1e-6) == expected == intersecting(1e-6))  # away from touching, where rounding may differ
     assert bool(footprints_overlap(Scene(ego=ego, desired_speed_mps=5.0, others=(other,)))[0]) == bool(expected)
