@@ -22,23 +22,27 @@ def make_env(
     observe_warnings: bool = True,
     env_kwargs: dict[str, Any] | None = None,
     driver_risk_factor: float | None = None,
-    warning_wrapper: bool = True,
+    warning_wrapper: bool | str = True,
 ) -> gym.Env:
     """``gym.make(env_id)`` → ``RiskWarning`` + ``RecordWarningStatistics`` → observation → optional penalty.
 
     A warning-task id (``riskwarn/<Family>Warning-v1``) is made as it is (``env_kwargs`` passed on).
     ``warning_wrapper=False`` trains on the bare env (the env reward and observation: no warnings run, so
     nothing the policy sees or earns changes, and a step costs what the env costs); it needs
-    ``reward="env"`` and ``observe_warnings=False``.
+    ``reward="env"`` and ``observe_warnings=False``. ``"auto"``: the bare env exactly when those hold, so
+    the warnings run only when the reward or the observation needs them.
 
     With ``observe_warnings`` the policy sees ``RiskWarningObservation(flatten=True)``; without, the env
     observation only (the warnings still run, for the reward and the counters that
     ``Monitor(info_keywords=...)`` logs).
     """
     check_choice("reward", reward, REWARDS)
-    for key, value in (("observe_warnings", observe_warnings), ("warning_wrapper", warning_wrapper)):
-        if not isinstance(value, bool):
-            raise ConfigError(f"{key}={value!r} must be a bool")
+    if not isinstance(observe_warnings, bool):
+        raise ConfigError(f"observe_warnings={observe_warnings!r} must be a bool")
+    if not (isinstance(warning_wrapper, bool) or warning_wrapper == "auto"):
+        raise ConfigError(f"warning_wrapper={warning_wrapper!r} must be a bool or 'auto'")
+    if warning_wrapper == "auto":
+        warning_wrapper = reward != "env" or observe_warnings
     if env_id in TASK_IDS:  # the warning task: its own reward and observation, no driving wrappers
         if reward != "env":
             raise ConfigError(f"reward={reward!r}: the warning task {env_id} has its own reward; use 'env'")

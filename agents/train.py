@@ -40,7 +40,7 @@ EPISODE_KEYWORDS = (
 TASK_EPISODE_KEYWORDS = ("crashed", "tp", "fp", "fn", "tn")
 """What ``Monitor`` logs per episode of a warning task (its info keys)."""
 BARE_EPISODE_KEYWORDS = ("crashed", "arrived")
-"""What ``Monitor`` logs per episode of the bare env (``warning_wrapper: false``)."""
+"""What ``Monitor`` logs per episode of the bare env (``warning_wrapper: false``, or ``auto`` without warnings)."""
 ENV_KEYS = (
     "n_timesteps",
     "policy",
@@ -75,7 +75,10 @@ def episode_keywords(env_id: str, hp: dict[str, Any]) -> tuple[str, ...]:
     """The info keys ``Monitor`` logs per episode for this env and these hyperparameters."""
     if env_id in TASK_IDS:
         return TASK_EPISODE_KEYWORDS
-    return EPISODE_KEYWORDS if hp.get("warning_wrapper", True) else BARE_EPISODE_KEYWORDS
+    wrapper = hp.get("warning_wrapper", True)
+    if wrapper == "auto":
+        wrapper = hp["reward"] != "env" or hp["observe_warnings"]
+    return EPISODE_KEYWORDS if wrapper else BARE_EPISODE_KEYWORDS
 
 
 def load_hyperparameters(algo: str, env_id: str, path: str | Path | None = None) -> dict[str, Any]:

@@ -20,22 +20,22 @@ default:
   ent_coef: 0.0
 riskwarn/Following-v0: {}
 riskwarn/Intersection-v0: {}
-# Drivers on the calm-start families: the bare env (its reward and observation; no warnings run while
-# training, so a step costs what the env costs) with VecNormalize'd observations and rewards (saved beside
-# the model as vecnormalize.pkl). The intersection needs a longer discount (it pays at the goal, 100-190
+# Drivers on the calm-start families: with the env reward and unseen warnings, the bare env (warning_wrapper:
+# auto; its reward and observation, no warnings run while training, so a step costs what the env costs;
+# --reward personalized_penalty puts the warning wrapper back), VecNormalize'd observations and rewards
+# (saved beside the model as vecnormalize.pkl). The intersection needs a longer discount (it pays at the goal, 100-190
 # steps away) and a little entropy; in following the same settings did worse (0.49 vs 0.66 mean return).
-# Tuned on evaluation seeds 3000-3049 only, never reported (docs/rl.md); benchmarks/bench_rl.py's
-# warning-penalty variants put the warning wrapper back (warning_wrapper: true).
+# Tuned on evaluation seeds 3000-3049 only, never reported (docs/rl.md).
 riskwarn/Following-v1:
   n_timesteps: !!float 2e5
   n_envs: 8
-  warning_wrapper: false
+  warning_wrapper: auto
   observe_warnings: false
   normalize: true
 riskwarn/Intersection-v1:
   n_timesteps: !!float 4e5
   n_envs: 8
-  warning_wrapper: false
+  warning_wrapper: auto
   observe_warnings: false
   normalize: true
   n_steps: 512

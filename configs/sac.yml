@@ -22,7 +22,7 @@ riskwarn/Intersection-v0: {}
 # the tuning seeds 3000-3049: 6e4 steps learned to wait (docs/rl.md), so PPO is the -v1 driver.
 riskwarn/Following-v1: &driving_v1
   n_timesteps: !!float 6e4
-  warning_wrapper: false
+  warning_wrapper: auto
   observe_warnings: false
   normalize: true
   gamma: 0.995

@@ -211,8 +211,32 @@ def test_bad_training_settings_name_the_key(tmp_path):
         train("riskwarn/Following-v1", "ppo", tmp_path, overrides={"warning_wrapper": False, "observe_warnings": True})
     with pytest.raises(ConfigError, match=r"normalize has unknown key\(s\) \['norm_ob'\]"):
         train("riskwarn/Following-v1", "ppo", tmp_path, overrides={"normalize": {"norm_ob": True}})
-    with pytest.raises(ConfigError, match="warning_wrapper=1 must be a bool"):
+    with pytest.raises(ConfigError, match="warning_wrapper=1 must be a bool or 'auto'"):
         make_env("riskwarn/Following-v1", warning_wrapper=1)
+
+
+def test_auto_warning_wrapper_runs_the_warnings_only_when_reward_or_observation_need_them():
+    """The -v1 blocks' ``warning_wrapper: auto``: bare env for the env reward, the wrapper for a penalty."""
+    from agents.train import BARE_EPISODE_KEYWORDS, EPISODE_KEYWORDS, episode_keywords
+
+    assert load_hyperparameters("ppo", "riskwarn/Intersection-v1")["warning_wrapper"] == "auto"
+
+    def wrappers(env):
+        names = []
+        while isinstance(env, gym.Wrapper):
+            names.append(type(env).__name__)
+            env = env.env
+        return names
+
+    env_id = "riskwarn/Intersection-v1"
+    assert "RiskWarning" not in wrappers(make_env(env_id, observe_warnings=False, warning_wrapper="auto"))
+    penalized = make_env(env_id, "personalized_penalty", observe_warnings=False, warning_wrapper="auto")
+    assert isinstance(penalized, WarningPenaltyReward) and "RiskWarning" in wrappers(penalized)
+    assert isinstance(make_env(env_id, observe_warnings=True, warning_wrapper="auto"), RiskWarningObservation)
+    hp = {"reward": "env", "observe_warnings": False, "warning_wrapper": "auto"}
+    assert episode_keywords("riskwarn/Intersection-v1", hp) == BARE_EPISODE_KEYWORDS
+    hp["reward"] = "personalized_penalty"
+    assert episode_keywords("riskwarn/Intersection-v1", hp) == EPISODE_KEYWORDS
 
 
 @pytest.mark.parametrize("env_id", ["riskwarn/Following-v1", "riskwarn/Intersection-v1"])
