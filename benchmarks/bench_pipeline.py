@@ -20,13 +20,12 @@ import json
 import os
 import subprocess
 import sys
-import tempfile
 from pathlib import Path
 
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from _common import machine_info, write_result
+from _common import machine_info, ref_worktree, write_result
 
 ROOT = Path(__file__).resolve().parents[1]
 CASES = [
@@ -39,6 +38,19 @@ CASES = [
 ]
 STOCK = "stock highway-env intersection-v0 (IDLE)"
 TARGET_OVER_STOCK = 10.0
+TIMING = r"""
+seed, steps, elapsed = 0, 0, 0.0
+env.reset(seed=seed)
+while elapsed < seconds:
+    start = time.perf_counter()
+    _, _, terminated, truncated, _ = env.step(ACTION)
+    elapsed += time.perf_counter() - start
+    steps += 1
+    if terminated or truncated:
+        seed += 1
+        env.reset(seed=seed)
+print(json.dumps({"steps_per_s": steps / elapsed, "module": MODULE.__file__}))
+"""
 STOCK_LOOP = r"""
 import json, sys, time
 import gymnasium as gym
@@ -46,18 +58,7 @@ import highway_env
 
 seconds = float(sys.argv[1])
 env = gym.make("intersection-v0", config={"simulation_frequency": 20, "policy_frequency": 10})
-seed, steps, elapsed = 0, 0, 0.0
-env.reset(seed=seed)
-while elapsed < seconds:
-    start = time.perf_counter()
-    _, _, terminated, truncated, _ = env.step(1)
-    elapsed += time.perf_counter() - start
-    steps += 1
-    if terminated or truncated:
-        seed += 1
-        env.reset(seed=seed)
-print(json.dumps({"steps_per_s": steps / elapsed, "module": highway_env.__file__}))
-"""
+""" + TIMING.replace("ACTION", "1").replace("MODULE", "highway_env")
 LOOP = r"""
 import json, sys, time
 import gymnasium as gym
@@ -71,18 +72,7 @@ try:
     env = RiskWarningObservation(gym.make(env_id), driver=driver, estimator=estimator)
 except TypeError:  # a tree whose wrapper takes no driver
     env = RiskWarningObservation(gym.make(env_id), driver_risk_factor=0.5, estimator=estimator)
-seed, steps, elapsed = 0, 0, 0.0
-env.reset(seed=seed)
-while elapsed < seconds:
-    start = time.perf_counter()
-    _, _, terminated, truncated, _ = env.step(driver.act(env.unwrapped.scene()))
-    elapsed += time.perf_counter() - start
-    steps += 1
-    if terminated or truncated:
-        seed += 1
-        env.reset(seed=seed)
-print(json.dumps({"steps_per_s": steps / elapsed, "module": riskwarn_env.__file__}))
-"""
+""" + TIMING.replace("ACTION", "driver.act(env.unwrapped.scene())").replace("MODULE", "riskwarn_env")
 
 
 def run(tree: Path, env_id: str, estimator: str, seconds: float) -> dict:
@@ -106,28 +96,18 @@ def main() -> None:
     parser.add_argument("--repeat", type=int, default=3)
     parser.add_argument("--out", default=str(Path(__file__).parent / "results" / "pipeline.json"))
     args = parser.parse_args()
-    ref = subprocess.run(
-        ["git", "rev-parse", "--short", args.against], cwd=ROOT, capture_output=True, text=True, check=True
-    ).stdout.strip()
-    with tempfile.TemporaryDirectory() as tmp:
-        worktree = Path(tmp) / "ref"
-        subprocess.run(
-            ["git", "worktree", "add", "--detach", str(worktree), ref], cwd=ROOT, check=True, capture_output=True
-        )
-        try:
-            trees = {"this tree": ROOT, f"ref {ref}": worktree}
-            runs: dict[str, dict[str, list[float]]] = {t: {f"{e} ({s})": [] for e, s in CASES} for t in trees}
-            stock: list[float] = []
-            modules = {}
-            for _ in range(args.repeat):
-                stock.append(run(ROOT, STOCK, "", args.seconds)["steps_per_s"])
-                for env_id, est in CASES:
-                    for label, tree in trees.items():
-                        r = run(tree, env_id, est, args.seconds)
-                        runs[label][f"{env_id} ({est})"].append(r["steps_per_s"])
-                        modules[label] = r["module"]
-        finally:
-            subprocess.run(["git", "worktree", "remove", "--force", str(worktree)], cwd=ROOT, check=False)
+    with ref_worktree(ROOT, args.against) as (ref, worktree, _):
+        trees = {"this tree": ROOT, f"ref {ref}": worktree}
+        runs: dict[str, dict[str, list[float]]] = {t: {f"{e} ({s})": [] for e, s in CASES} for t in trees}
+        stock: list[float] = []
+        modules = {}
+        for _ in range(args.repeat):
+            stock.append(run(ROOT, STOCK, "", args.seconds)["steps_per_s"])
+            for env_id, est in CASES:
+                for label, tree in trees.items():
+                    r = run(tree, env_id, est, args.seconds)
+                    runs[label][f"{env_id} ({est})"].append(r["steps_per_s"])
+                    modules[label] = r["module"]
     rows = {
         case: {
             label: {"steps_per_s_median": round(float(np.median(v[case])), 1), "runs": [round(x, 1) for x in v[case]]}

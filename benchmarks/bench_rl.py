@@ -56,6 +56,8 @@ QUALITY_SHARE = 0.9
 MAX_CRASH_RATE = 0.01
 MAX_TRAIN_S = 20 * 60
 PAPER_FAMILIES = ("riskwarn/Following-v0", "riskwarn/Intersection-v0")
+ROW_KEYS = ("return", "crash_rate", "personalized_warnings", "baseline_warnings", "mean_speed_mps", "risk_factor_est")
+"""What the JSON keeps of each ``agents.compare`` row."""
 
 
 def model_dir(env_id: str, variant: str) -> Path:
@@ -155,15 +157,7 @@ def run_v1(args: argparse.Namespace) -> None:
         drivers["idm:normal"] = "idm:normal"
         specs = list(dict.fromkeys(drivers.values()))
         by_spec = {r["driver"]: r for r in compare(specs, [env_id], seeds)}
-        keys = (
-            "return",
-            "crash_rate",
-            "personalized_warnings",
-            "baseline_warnings",
-            "mean_speed_mps",
-            "risk_factor_est",
-        )
-        rows = {name: {k: by_spec[spec][k] for k in keys} for name, spec in drivers.items()}
+        rows = {name: {k: by_spec[spec][k] for k in ROW_KEYS} for name, spec in drivers.items()}
         results[env_id] = rows
         best = max(PERSONAS, key=lambda p: rows[p]["return"])
         rl = rows["env"]
@@ -232,16 +226,8 @@ def run_v0(args: argparse.Namespace) -> None:
     for env_id in PAPER_FAMILIES:
         drivers = [str(v0_dir(env_id, r) / "model.zip") for r in rewards] + ["random", "constant"]
         names = [f"ppo ({r})" for r in rewards] + ["random", "constant"]
-        keys = (
-            "return",
-            "crash_rate",
-            "personalized_warnings",
-            "baseline_warnings",
-            "mean_speed_mps",
-            "risk_factor_est",
-        )
         rows = compare(drivers, [env_id], seeds)
-        results[env_id] = {n: {k: row[k] for k in keys} for n, row in zip(names, rows, strict=True)}
+        results[env_id] = {n: {k: row[k] for k in ROW_KEYS} for n, row in zip(names, rows, strict=True)}
     checks = {
         env_id: {
             "plain_beats_random": r["ppo (env)"]["return"] > r["random"]["return"],

@@ -23,14 +23,13 @@ import json
 import os
 import subprocess
 import sys
-import tempfile
 from pathlib import Path
 
 import numpy as np
 import yaml
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from _common import machine_info, write_result
+from _common import machine_info, ref_worktree, write_result
 
 ROOT = Path(__file__).resolve().parents[1]
 ENV_IDS = ("riskwarn/Following-v1", "riskwarn/Intersection-v1")
@@ -58,32 +57,21 @@ def main() -> None:
     parser.add_argument("--repeat", type=int, default=2)
     parser.add_argument("--out", default=str(Path(__file__).parent / "results" / "training.json"))
     args = parser.parse_args()
-    ref = subprocess.run(
-        ["git", "rev-parse", "--short", args.against], cwd=ROOT, capture_output=True, text=True, check=True
-    ).stdout.strip()
-    with tempfile.TemporaryDirectory() as tmp:
-        tmp = Path(tmp)
-        worktree = tmp / "ref"
-        subprocess.run(
-            ["git", "worktree", "add", "--detach", str(worktree), ref], cwd=ROOT, check=True, capture_output=True
-        )
-        try:
-            recipe = old_recipe(worktree, tmp / "old_recipe.yml")
-            cases = {
-                f"before ({ref}, old recipe)": (worktree, recipe),
-                "this tree, old recipe": (ROOT, recipe),
-                "this tree (configs/ppo.yml)": (ROOT, ROOT / "configs" / "ppo.yml"),
-            }
-            runs = {env_id: {name: [] for name in cases} for env_id in ENV_IDS}
-            for r in range(args.repeat):
-                for env_id in ENV_IDS:
-                    for i, (name, (tree, config)) in enumerate(cases.items()):
-                        out = tmp / f"run{r}_{env_id.split('/')[-1]}_{i}"
-                        rate = train_steps_per_s(tree, env_id, config, args.timesteps, out)
-                        runs[env_id][name].append(rate)
-                        print(f"{env_id} {name}: {rate:.0f} steps/s", flush=True)
-        finally:
-            subprocess.run(["git", "worktree", "remove", "--force", str(worktree)], cwd=ROOT, check=False)
+    with ref_worktree(ROOT, args.against) as (ref, worktree, tmp):
+        recipe = old_recipe(worktree, tmp / "old_recipe.yml")
+        cases = {
+            f"before ({ref}, old recipe)": (worktree, recipe),
+            "this tree, old recipe": (ROOT, recipe),
+            "this tree (configs/ppo.yml)": (ROOT, ROOT / "configs" / "ppo.yml"),
+        }
+        runs = {env_id: {name: [] for name in cases} for env_id in ENV_IDS}
+        for r in range(args.repeat):
+            for env_id in ENV_IDS:
+                for i, (name, (tree, config)) in enumerate(cases.items()):
+                    out = tmp / f"run{r}_{env_id.split('/')[-1]}_{i}"
+                    rate = train_steps_per_s(tree, env_id, config, args.timesteps, out)
+                    runs[env_id][name].append(rate)
+                    print(f"{env_id} {name}: {rate:.0f} steps/s", flush=True)
     rows = {}
     for env_id, by_case in runs.items():
         medians = {name: round(float(np.median(v)), 1) for name, v in by_case.items()}

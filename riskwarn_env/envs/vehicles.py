@@ -36,13 +36,13 @@ class RouteLaneTracking:
         candidates = {self.lane_index: None, self.target_lane_index: None}
         for index in (self.route or ())[:2]:
             candidates.setdefault(index if index[2] is not None else (*index[:2], 0))
-        best, best_distance = self.lane_index, np.inf
+        best, best_lane, best_distance = self.lane_index, None, np.inf
         for index in candidates:
-            distance = net.get_lane(index).distance_with_heading(self.position, self.heading)
+            lane = net.get_lane(index)
+            distance = lane.distance_with_heading(self.position, self.heading)
             if distance < best_distance:
-                best, best_distance = index, distance
-        self.lane_index = best
-        self.lane = net.get_lane(best)
+                best, best_lane, best_distance = index, lane, distance
+        self.lane_index, self.lane = best, best_lane
         if road.record_history:
             self.history.appendleft(self.create_from(self))
 
