@@ -1,0 +1,19 @@
+"""Drivers and traffic nobody here wrote: Eclipse SUMO scenarios, driver populations and runs (the ``sumo`` extra).
+
+- :class:`SumoConfig`, :func:`simulate`: build a scenario's network and routes from code, draw one vType per
+  vehicle from a SUMO car-following model's population, run SUMO in this process (libsumo) with its scripted
+  events, and write ``fcd.xml`` (read by :func:`riskwarn_env.recordings.load_recording`), ``ssm.xml`` and a
+  ``summary.json``.
+- :data:`SCENARIOS`, :data:`MODELS`: what can be run.
+
+Importing this package needs no SUMO; running does (:class:`SumoMissing` says which extra to install).
+Design, parameters and their sources: ``docs/sumo.md``.
+"""
+
+from riskwarn_env.sumo.config import SumoConfig
+from riskwarn_env.sumo.installation import SumoMissing
+from riskwarn_env.sumo.population import MODELS, draw_population
+from riskwarn_env.sumo.scenarios import SCENARIOS
+from riskwarn_env.sumo.simulation import SumoRun, simulate
+
+__all__ = ["MODELS", "SCENARIOS", "SumoConfig", "SumoMissing", "SumoRun", "draw_population", "simulate"]

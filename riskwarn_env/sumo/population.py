@@ -1,0 +1,228 @@
+"""Driver populations from SUMO's car-following models: one vType per vehicle, its parameters drawn per vehicle.
+
+Every parameter of every vType is written explicitly (SUMO's defaults differ between its documentation and
+its generated attribute lists for some of them): a :data:`POPULATIONS` entry is either a fixed value or a
+``(low, high)`` range drawn uniformly per vehicle from the run's seeded generator. Names are SUMO's vType
+attributes; values, ranges and their sources: ``docs/sumo.md``. Overrides (``--param NAME=VALUE`` or
+``NAME=LOW:HIGH``) must name a parameter of the model (or a common one) and stay inside :data:`LIMITS`.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from collections.abc import Mapping
+from typing import Any
+from xml.sax.saxutils import quoteattr
+
+import numpy as np
+
+from riskwarn_env.validation import ConfigError, check_range
+
+__all__ = [
+    "CAUTION_PARAMETERS",
+    "COMMON",
+    "DRIVERSTATE",
+    "DRIVERSTATE_MODELS",
+    "LIMITS",
+    "MODELS",
+    "POPULATIONS",
+    "Driver",
+    "draw_population",
+    "parse_param",
+]
+
+Value = float | tuple[float, float]
+
+MODELS = {"krauss": "Krauss", "idm": "IDM", "eidm": "EIDM", "w99": "W99"}
+"""The project's model names -> SUMO's ``carFollowModel``."""
+COMMON: dict[str, Value] = {
+    "accel": (1.5, 3.0),
+    "decel": (3.5, 5.5),
+    "emergencyDecel": 9.0,
+    "apparentDecel": 9.0,
+    "tau": (0.8, 2.0),
+    "minGap": (1.5, 3.0),
+    "length": (4.2, 5.0),
+    "width": 1.8,
+    "height": 1.5,
+    "maxSpeed": 55.0,
+    "speedFactor": (0.85, 1.15),
+    "speedDev": 0.0,
+}
+"""Every model's vType attributes (``speedFactor`` drawn here, so ``speedDev`` 0: SUMO draws nothing more)."""
+POPULATIONS: dict[str, dict[str, Value]] = {
+    "krauss": {"sigma": (0.0, 0.8), "sigmaStep": -1.0},
+    "idm": {"delta": 4.0, "stepping": 0.25},
+    "eidm": {
+        "delta": 4.0,
+        "stepping": 0.25,
+        "treaction": (0.3, 1.2),
+        "tpreview": 4.0,
+        "tPersDrive": 3.0,
+        "tPersEstimate": 10.0,
+        "ccoolness": 0.99,
+        "sigmaleader": (0.0, 0.05),
+        "sigmagap": (0.0, 0.2),
+        "sigmaerror": (0.0, 0.2),
+        "jerkmax": 3.0,
+        "epsilonacc": 1.0,
+        "taccmax": 1.2,
+        "Mflatness": 2.0,
+        "Mbegin": 0.7,
+        "maxvehpreview": 0.0,
+        "vehdynamics": 0.0,
+    },
+    "w99": {
+        "cc1": (0.9, 1.5),
+        "cc2": 8.0,
+        "cc3": -12.0,
+        "cc4": -0.25,
+        "cc5": 0.35,
+        "cc6": 6.0,
+        "cc7": 0.25,
+        "cc8": 2.0,
+        "cc9": 1.5,
+    },
+}
+"""Each model's own parameters."""
+DRIVERSTATE: dict[str, Value] = {
+    "initialAwareness": (0.3, 1.0),
+    "errorTimeScaleCoefficient": 100.0,
+    "errorNoiseIntensityCoefficient": 0.2,
+    "speedDifferenceErrorCoefficient": 0.15,
+    "headwayErrorCoefficient": 0.75,
+    "freeSpeedErrorCoefficient": 0.0,
+    "speedDifferenceChangePerceptionThreshold": 0.1,
+    "headwayChangePerceptionThreshold": 0.1,
+    "minAwareness": 0.1,
+}
+"""The driver state device's parameters (``device.driverstate.<name>``)."""
+DRIVERSTATE_MODELS = ("krauss", "idm")
+"""The models SUMO's driver state device acts on (of :data:`MODELS`)."""
+CAUTION_PARAMETERS = {
+    "krauss": ("tau", "decel", "sigma"),
+    "idm": ("tau", "decel", "accel"),
+    "eidm": ("tau", "decel", "treaction", "sigmagap", "sigmaerror"),
+    "w99": ("cc1", "decel"),
+}
+"""Per model, the parameters a cautious driver would have large (time gaps) or small (errors): the estimator study's."""
+LIMITS: dict[str, tuple[float, float]] = {
+    "accel": (0.1, 10.0), "decel": (0.5, 15.0), "emergencyDecel": (0.5, 20.0), "apparentDecel": (0.5, 20.0),
+    "tau": (0.1, 5.0), "minGap": (0.0, 20.0), "length": (1.0, 30.0), "width": (0.5, 4.0), "height": (0.5, 5.0),
+    "maxSpeed": (1.0, 80.0), "speedFactor": (0.2, 3.0), "speedDev": (0.0, 1.0),
+    "sigma": (0.0, 1.0), "sigmaStep": (-1.0, 10.0), "delta": (1.0, 10.0), "stepping": (0.01, 1.0),
+    "treaction": (0.0, 3.0), "tpreview": (0.0, 10.0), "tPersDrive": (0.1, 30.0), "tPersEstimate": (0.1, 60.0),
+    "ccoolness": (0.0, 1.0), "sigmaleader": (0.0, 1.0), "sigmagap": (0.0, 1.0), "sigmaerror": (0.0, 1.0),
+    "jerkmax": (0.1, 30.0), "epsilonacc": (0.0, 10.0), "taccmax": (0.0, 10.0), "Mflatness": (0.0, 10.0),
+    "Mbegin": (0.0, 5.0), "maxvehpreview": (0.0, 10.0), "vehdynamics": (0.0, 1.0),
+    "cc1": (0.1, 5.0), "cc2": (0.0, 50.0), "cc3": (-50.0, 0.0), "cc4": (-5.0, 0.0), "cc5": (0.0, 5.0),
+    "cc6": (0.0, 50.0), "cc7": (0.0, 5.0), "cc8": (0.0, 10.0), "cc9": (0.0, 10.0),
+    "initialAwareness": (0.1, 1.0), "errorTimeScaleCoefficient": (0.1, 1000.0),
+    "errorNoiseIntensityCoefficient": (0.0, 5.0), "speedDifferenceErrorCoefficient": (0.0, 5.0),
+    "headwayErrorCoefficient": (0.0, 5.0), "freeSpeedErrorCoefficient": (0.0, 5.0),
+    "speedDifferenceChangePerceptionThreshold": (0.0, 5.0), "headwayChangePerceptionThreshold": (0.0, 5.0),
+    "minAwareness": (0.01, 1.0),
+}  # fmt: skip
+"""The allowed values of every parameter (inclusive): overrides outside them are refused."""
+_INTEGRAL = ("maxvehpreview", "vehdynamics")
+
+
+def parse_param(text: str) -> tuple[str, Value]:
+    """``NAME=VALUE`` or ``NAME=LOW:HIGH`` (the CLI's ``--param``) as ``(name, value)``; bounds checked later."""
+    name, sep, value = str(text).partition("=")
+    try:
+        if not sep or not name:
+            raise ValueError
+        parts = [float(v) for v in value.split(":")]
+        if len(parts) not in (1, 2):
+            raise ValueError
+    except ValueError:
+        raise ConfigError(f"--param {text!r} must be NAME=VALUE or NAME=LOW:HIGH (numbers)") from None
+    return name.strip(), parts[0] if len(parts) == 1 else (parts[0], parts[1])
+
+
+def _check_value(name: str, value: Any) -> Value:
+    lo, hi = LIMITS[name]
+    if isinstance(value, (list, tuple)):
+        if len(value) != 2:
+            raise ConfigError(f"{name}={list(value)!r} must be a number or a [low, high] range")
+        low, high = (check_range(name, v, lo, hi) for v in value)
+        if low > high:
+            raise ConfigError(f"{name}=[{low}, {high}]: low must be <= high")
+        return (low, high)
+    return check_range(name, value, lo, hi)
+
+
+def parameters(model: str, driverstate: bool, overrides: Mapping[str, Any]) -> dict[str, dict[str, Value]]:
+    """The population's ``{"vtype": ..., "driverstate": ...}`` values with ``overrides`` applied and checked."""
+    table = {"vtype": {**COMMON, **POPULATIONS[model]}, "driverstate": dict(DRIVERSTATE) if driverstate else {}}
+    for name, value in overrides.items():
+        part = next((key for key, values in table.items() if name in values), None)
+        if part is None:
+            allowed = sorted(table["vtype"]) + sorted(table["driverstate"])
+            where = f"model {model!r}" + (" with the driver state device" if driverstate else "")
+            raise ConfigError(f"parameter {name!r} is not one of {where}; allowed: {allowed}")
+        table[part][name] = _check_value(name, value)
+    return table
+
+
+@dataclasses.dataclass(frozen=True)
+class Driver:
+    """One vehicle's drawn vType: its SUMO attributes and driver-state parameters."""
+
+    vtype_id: str
+    model: str
+    attributes: dict[str, float]
+    driverstate: dict[str, float]
+
+    def xml(self) -> str:
+        """The ``<vType>`` element (with ``<param>`` children for the driver state device)."""
+        attrs = " ".join(f"{k}={quoteattr(_text(k, v))}" for k, v in self.attributes.items())
+        head = f'<vType id={quoteattr(self.vtype_id)} vClass="passenger" carFollowModel="{MODELS[self.model]}" {attrs}'
+        if not self.driverstate:
+            return head + "/>"
+        params = "".join(
+            f'\n        <param key="device.driverstate.{k}" value="{_text(k, v)}"/>'
+            for k, v in self.driverstate.items()
+        )
+        return head + ">" + '\n        <param key="has.driverstate.device" value="true"/>' + params + "\n    </vType>"
+
+    def row(self) -> dict[str, float | str]:
+        """The driver as one flat row (``population.csv``)."""
+        return {"vtype": self.vtype_id, "model": self.model, **self.attributes, **self.driverstate}
+
+
+def _text(name: str, value: float) -> str:
+    return str(int(value)) if name in _INTEGRAL else f"{value:.6g}"
+
+
+def _draw(values: Mapping[str, Value], rng: np.random.Generator, count: int) -> dict[str, np.ndarray]:
+    """Per name, ``count`` values: fixed ones repeated, ranges uniform (drawn in a fixed name order)."""
+    out = {}
+    for name in sorted(values):
+        value = values[name]
+        out[name] = rng.uniform(value[0], value[1], count) if isinstance(value, tuple) else np.full(count, value)
+    return out
+
+
+def draw_population(
+    model: str, count: int, rng: np.random.Generator, *, driverstate: bool = False, overrides: Mapping[str, Any] = {}
+) -> list[Driver]:
+    """``count`` drivers of ``model`` (one of :data:`MODELS`), their parameters drawn from ``rng``."""
+    if model not in MODELS:
+        raise ConfigError(f"model={model!r} is not allowed; choose one of {list(MODELS)}")
+    if driverstate and model not in DRIVERSTATE_MODELS:
+        raise ConfigError(
+            f"driverstate: SUMO's driver state device acts on the models {list(DRIVERSTATE_MODELS)}, not {model!r}"
+        )
+    table = parameters(model, driverstate, overrides)
+    vtype, state = _draw(table["vtype"], rng, count), _draw(table["driverstate"], rng, count)
+    return [
+        Driver(
+            f"driver{k}",
+            model,
+            {name: float(vtype[name][k]) for name in table["vtype"]},
+            {name: float(state[name][k]) for name in table["driverstate"]},
+        )
+        for k in range(count)
+    ]
