@@ -6,6 +6,7 @@ Subcommands:
     riskmap   plan in a built-in demo scene and write its Risk Map picture (PNG) and plan summary (JSON).
     export    drive a persona on an env and write the drives as recordings (own, INTERACTION- or highD-style).
     replay    a recording's drivers through the warnings, scored against observable events (the replay protocol).
+    sumo      run a SUMO scenario with SUMO's own drivers and write its recording (the ``sumo`` extra).
 
 The subcommands import their heavy modules (evaluation, figures, matplotlib, highway-env) when they run:
 ``import riskwarn_env.cli`` takes 0.29 s that way and 0.80 s with them imported at the top (median of 5
@@ -26,6 +27,7 @@ from riskwarn_env.outputs import atomic_path, check_file_name, check_writable_di
 from riskwarn_env.risk.config import RiskMapsConfig, check_risk_factors
 from riskwarn_env.risk.demo_scenes import DEMO_SCENES
 from riskwarn_env.risk.risk_map import compute_risk_map
+from riskwarn_env.sumo import cli as sumo_cli
 from riskwarn_env.validation import ConfigError, check_choice, check_int, check_range
 
 __all__ = ["main"]
@@ -276,6 +278,7 @@ def build_parser() -> argparse.ArgumentParser:
     rm.set_defaults(func=_riskmap)
     _add_export_parser(sub)
     _add_replay_parser(sub)
+    sumo_cli.add_parser(sub)
     return parser
 
 

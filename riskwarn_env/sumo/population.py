@@ -39,7 +39,6 @@ COMMON: dict[str, Value] = {
     "accel": (1.5, 3.0),
     "decel": (3.5, 5.5),
     "emergencyDecel": 9.0,
-    "apparentDecel": 9.0,
     "tau": (0.8, 2.0),
     "minGap": (1.5, 3.0),
     "length": (4.2, 5.0),
@@ -49,7 +48,8 @@ COMMON: dict[str, Value] = {
     "speedFactor": (0.85, 1.15),
     "speedDev": 0.0,
 }
-"""Every model's vType attributes (``speedFactor`` drawn here, so ``speedDev`` 0: SUMO draws nothing more)."""
+"""Every model's vType attributes (``speedFactor`` drawn here, so ``speedDev`` 0: SUMO draws nothing more).
+Written beside them: ``apparentDecel`` = the drawn ``decel`` and ``actionStepLength`` = the step (SUMO's defaults)."""
 POPULATIONS: dict[str, dict[str, Value]] = {
     "krauss": {"sigma": (0.0, 0.8), "sigmaStep": -1.0},
     "idm": {"delta": 4.0, "stepping": 0.25},
@@ -98,7 +98,10 @@ DRIVERSTATE: dict[str, Value] = {
 }
 """The driver state device's parameters (``device.driverstate.<name>``)."""
 DRIVERSTATE_MODELS = ("krauss", "idm")
-"""The models SUMO's driver state device acts on (of :data:`MODELS`)."""
+"""The models SUMO's driver state device acts on (of :data:`MODELS`): in SUMO 1.28 EIDM's and W99's perception
+hooks are commented out (``MSCFModel_EIDM::followSpeed``), so the device has no effect on them."""
+NOT_WRITTEN = {"w99": ("tau", "accel")}
+"""Common attributes a model replaces by its own: W99 sets ``tau`` := ``cc1`` and ``accel`` := ``cc8``."""
 CAUTION_PARAMETERS = {
     "krauss": ("tau", "decel", "sigma"),
     "idm": ("tau", "decel", "accel"),
@@ -107,7 +110,7 @@ CAUTION_PARAMETERS = {
 }
 """Per model, the parameters a cautious driver would have large (time gaps) or small (errors): the estimator study's."""
 LIMITS: dict[str, tuple[float, float]] = {
-    "accel": (0.1, 10.0), "decel": (0.5, 15.0), "emergencyDecel": (0.5, 20.0), "apparentDecel": (0.5, 20.0),
+    "accel": (0.1, 10.0), "decel": (0.5, 15.0), "emergencyDecel": (0.5, 20.0),
     "tau": (0.1, 5.0), "minGap": (0.0, 20.0), "length": (1.0, 30.0), "width": (0.5, 4.0), "height": (0.5, 5.0),
     "maxSpeed": (1.0, 80.0), "speedFactor": (0.2, 3.0), "speedDev": (0.0, 1.0),
     "sigma": (0.0, 1.0), "sigmaStep": (-1.0, 10.0), "delta": (1.0, 10.0), "stepping": (0.01, 1.0),
@@ -155,7 +158,8 @@ def _check_value(name: str, value: Any) -> Value:
 
 def parameters(model: str, driverstate: bool, overrides: Mapping[str, Any]) -> dict[str, dict[str, Value]]:
     """The population's ``{"vtype": ..., "driverstate": ...}`` values with ``overrides`` applied and checked."""
-    table = {"vtype": {**COMMON, **POPULATIONS[model]}, "driverstate": dict(DRIVERSTATE) if driverstate else {}}
+    common = {k: v for k, v in COMMON.items() if k not in NOT_WRITTEN.get(model, ())}
+    table = {"vtype": {**common, **POPULATIONS[model]}, "driverstate": dict(DRIVERSTATE) if driverstate else {}}
     for name, value in overrides.items():
         part = next((key for key, values in table.items() if name in values), None)
         if part is None:
@@ -206,9 +210,19 @@ def _draw(values: Mapping[str, Value], rng: np.random.Generator, count: int) -> 
 
 
 def draw_population(
-    model: str, count: int, rng: np.random.Generator, *, driverstate: bool = False, overrides: Mapping[str, Any] = {}
+    model: str,
+    count: int,
+    rng: np.random.Generator,
+    *,
+    driverstate: bool = False,
+    overrides: Mapping[str, Any] = {},
+    action_step_s: float = 0.1,
 ) -> list[Driver]:
-    """``count`` drivers of ``model`` (one of :data:`MODELS`), their parameters drawn from ``rng``."""
+    """``count`` drivers of ``model`` (one of :data:`MODELS`), their parameters drawn from ``rng``.
+
+    ``action_step_s`` is every driver's ``actionStepLength`` (decide every step: SUMO's default, and the only
+    setting under which the 1.28 driver state device's reaction-time update is sound).
+    """
     if model not in MODELS:
         raise ConfigError(f"model={model!r} is not allowed; choose one of {list(MODELS)}")
     if driverstate and model not in DRIVERSTATE_MODELS:
@@ -221,7 +235,11 @@ def draw_population(
         Driver(
             f"driver{k}",
             model,
-            {name: float(vtype[name][k]) for name in table["vtype"]},
+            {
+                **{name: float(vtype[name][k]) for name in table["vtype"]},
+                "apparentDecel": float(vtype["decel"][k]),  # what followers assume: SUMO's default, = decel
+                "actionStepLength": action_step_s,
+            },
             {name: float(state[name][k]) for name in table["driverstate"]},
         )
         for k in range(count)

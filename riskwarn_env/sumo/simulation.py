@@ -64,6 +64,8 @@ class SumoRun:
     out: Path
     config: SumoConfig
     summary: dict[str, Any]
+    reused: bool = False
+    """Whether ``out`` held this config's finished run already (nothing was rerun)."""
 
     @property
     def fcd_path(self) -> Path:
@@ -83,6 +85,7 @@ def sumo_options(config: SumoConfig) -> dict[str, str]:
         "begin": "0", "end": f"{config.seconds:g}", "step-length": f"{config.step_s:g}", "seed": str(config.seed),
         "fcd-output": "fcd.xml", "fcd-output.acceleration": "true", "fcd-output.max-leader-distance": "200",
         "collision-output": "collisions.xml", "collision.action": "remove", "collision.check-junctions": "true",
+        "collision.mingap-factor": "0",
         "time-to-teleport": "-1", "lanechange.duration": f"{LANE_CHANGE_DURATION_S:g}",
         "no-step-log": "true", "aggregate-warnings": "5", "threads": "1", "xml-validation": "never",
     }  # fmt: skip
@@ -107,7 +110,12 @@ def _routes_xml(plan: Plan, drivers: list[Driver]) -> str:
 def _write_inputs(config: SumoConfig, staging: Path) -> tuple[Plan, list[Driver]]:
     rng = np.random.default_rng(config.seed)
     drivers = draw_population(
-        config.model, config.vehicles, rng, driverstate=config.driverstate, overrides=config.params
+        config.model,
+        config.vehicles,
+        rng,
+        driverstate=config.driverstate,
+        overrides=config.params,
+        action_step_s=config.step_s,
     )
     plan = plan_scenario(config.scenario, rng, config.vehicles, config.seconds, [d.vtype_id for d in drivers])
     build_network(plan.network, staging / "net.net.xml")
@@ -255,7 +263,7 @@ def _existing(out: Path, config: SumoConfig) -> SumoRun | None:
         except (OSError, ValueError):
             summary = {}
         if summary.get("fingerprint") == config.fingerprint:
-            return SumoRun(out, config, summary)
+            return SumoRun(out, config, summary, reused=True)
         raise ConfigError(
             f"--out {str(out)!r} holds a SUMO run of another config ({summary.get('config')}); "
             "choose another --out (nothing there was changed)"

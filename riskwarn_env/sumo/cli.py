@@ -1,0 +1,70 @@
+"""``riskwarn sumo SCENARIO ...``: run a SUMO scenario and write its recording (``riskwarn replay`` reads it)."""
+
+from __future__ import annotations
+
+import argparse
+from typing import Any
+
+__all__ = ["add_parser"]
+
+SCENARIO_NAMES = ("following", "crossing", "all-way-stop", "stop-and-go")
+"""``riskwarn_env.sumo.SCENARIOS`` (tested equal; not imported here, to keep the CLI's start-up light)."""
+MODEL_NAMES = ("krauss", "idm", "eidm", "w99")
+"""``riskwarn_env.sumo.MODELS`` (tested equal)."""
+
+
+def add_parser(sub: Any) -> None:
+    """Add ``riskwarn sumo`` to the subcommands ``sub``."""
+    sp = sub.add_parser("sumo", help="run a SUMO scenario with SUMO's drivers; FCD + SSM recorded (the sumo extra)")
+    sp.add_argument("scenario", choices=SCENARIO_NAMES, help="the scenario (docs/sumo.md)")
+    sp.add_argument("--model", choices=MODEL_NAMES, default="eidm", help="car-following model (default: eidm)")
+    sp.add_argument("--vehicles", type=int, default=40, help="vehicles in the run, in [2, 5000] (default: 40)")
+    sp.add_argument("--seconds", type=float, default=300.0, help="simulated time [s] (default: 300)")
+    sp.add_argument("--seed", type=int, default=0, help="SUMO's --seed and the project's draws (default: 0)")
+    sp.add_argument("--step-s", type=float, default=0.1, help="SUMO's step length [s] (default: 0.1)")
+    sp.add_argument("--sigma", type=float, help="Krauss's driver imperfection for every driver (= --param sigma=X)")
+    sp.add_argument(
+        "--param",
+        action="append",
+        default=[],
+        metavar="NAME=VALUE|NAME=LOW:HIGH",
+        help="override a population parameter (SUMO's name; a value or a uniform range); repeatable",
+    )
+    sp.add_argument("--driverstate", action="store_true", help="SUMO's driver state device (krauss, idm)")
+    sp.add_argument("--no-ssm", action="store_true", help="do not record SUMO's SSM device")
+    sp.add_argument("--out", help="output directory (default: out/sumo-SCENARIO); refused if it holds another run")
+    sp.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Build the config from the flags, run it, print where the recording is."""
+    from riskwarn_env.sumo.config import SumoConfig
+    from riskwarn_env.sumo.population import parse_param
+    from riskwarn_env.sumo.simulation import simulate
+
+    params = dict(parse_param(text) for text in args.param)
+    if args.sigma is not None:
+        params["sigma"] = args.sigma
+    config = SumoConfig(
+        scenario=args.scenario,
+        model=args.model,
+        vehicles=args.vehicles,
+        seconds=args.seconds,
+        seed=args.seed,
+        step_s=args.step_s,
+        params=params,
+        driverstate=args.driverstate,
+        ssm=not args.no_ssm,
+    )
+    out = args.out if args.out is not None else f"out/sumo-{args.scenario}"
+    done = simulate(config, out)
+    summary = done.summary
+    if done.reused:
+        print(f"{done.out} holds this run already: nothing rerun")
+    print(
+        f"{summary['scenario']}: {summary['vehicles_departed']} vehicles, {config.seconds:g} s simulated in "
+        f"{summary['wall_s']:g} s ({summary['real_time_factor']:g}x real time), "
+        f"{summary['colliding_vehicles']} colliding vehicles"
+    )
+    print(f"recording: {done.fcd_path}  (riskwarn replay {done.fcd_path} --out {done.out / 'replay'})")
+    return 0
