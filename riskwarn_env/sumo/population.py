@@ -51,7 +51,7 @@ COMMON: dict[str, Value] = {
 """Every model's vType attributes (``speedFactor`` drawn here, so ``speedDev`` 0: SUMO draws nothing more).
 Written beside them: ``apparentDecel`` = the drawn ``decel`` and ``actionStepLength`` = the step (SUMO's defaults)."""
 POPULATIONS: dict[str, dict[str, Value]] = {
-    "krauss": {"sigma": (0.0, 0.8), "sigmaStep": -1.0},
+    "krauss": {"sigma": (0.0, 0.8)},
     "idm": {"delta": 4.0, "stepping": 0.25},
     "eidm": {
         "delta": 4.0,
@@ -113,7 +113,7 @@ LIMITS: dict[str, tuple[float, float]] = {
     "accel": (0.1, 10.0), "decel": (0.5, 15.0), "emergencyDecel": (0.5, 20.0),
     "tau": (0.1, 5.0), "minGap": (0.0, 20.0), "length": (1.0, 30.0), "width": (0.5, 4.0), "height": (0.5, 5.0),
     "maxSpeed": (1.0, 80.0), "speedFactor": (0.2, 3.0), "speedDev": (0.0, 1.0),
-    "sigma": (0.0, 1.0), "sigmaStep": (-1.0, 10.0), "delta": (1.0, 10.0), "stepping": (0.01, 1.0),
+    "sigma": (0.0, 1.0), "delta": (1.0, 10.0), "stepping": (0.01, 1.0),
     "treaction": (0.0, 3.0), "tpreview": (0.0, 10.0), "tPersDrive": (0.1, 30.0), "tPersEstimate": (0.1, 60.0),
     "ccoolness": (0.0, 1.0), "sigmaleader": (0.0, 1.0), "sigmagap": (0.0, 1.0), "sigmaerror": (0.0, 1.0),
     "jerkmax": (0.1, 30.0), "epsilonacc": (0.0, 10.0), "taccmax": (0.0, 10.0), "Mflatness": (0.0, 10.0),
@@ -239,6 +239,7 @@ def draw_population(
                 **{name: float(vtype[name][k]) for name in table["vtype"]},
                 "apparentDecel": float(vtype["decel"][k]),  # what followers assume: SUMO's default, = decel
                 "actionStepLength": action_step_s,
+                **({"sigmaStep": action_step_s} if model == "krauss" else {}),  # dawdle every step: SUMO's default
             },
             {name: float(state[name][k]) for name in table["driverstate"]},
         )
