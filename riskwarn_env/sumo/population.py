@@ -44,7 +44,7 @@ COMMON: dict[str, Value] = {
     "length": (4.2, 5.0),
     "width": 1.8,
     "height": 1.5,
-    "maxSpeed": 55.0,
+    "maxSpeed": 55.56,
     "speedFactor": (0.85, 1.15),
     "speedDev": 0.0,
 }
@@ -245,3 +245,54 @@ def draw_population(
         )
         for k in range(count)
     ]
+
+
+SUMO_DEFAULTS: dict[str, float | str] = {
+    "accel": 2.6, "decel": 4.5, "emergencyDecel": 9.0, "tau": 1.0, "minGap": 2.5, "length": 5.0, "width": 1.8,
+    "height": 1.5, "maxSpeed": 55.56, "speedFactor": "normc(1, 0.1, 0.2, 2)", "speedDev": 0.1,
+    "sigma": 0.5, "delta": 4.0, "stepping": 0.25,
+    "treaction": 0.5, "tpreview": 4.0, "tPersDrive": 3.0, "tPersEstimate": 10.0, "ccoolness": 0.99,
+    "sigmaleader": 0.02, "sigmagap": 0.1, "sigmaerror": 0.04, "jerkmax": 3.0, "epsilonacc": 1.0, "taccmax": 1.2,
+    "Mflatness": 2.0, "Mbegin": 0.7, "maxvehpreview": 0.0, "vehdynamics": 0.0,
+    "cc1": 1.3, "cc2": 8.0, "cc3": -12.0, "cc4": -0.25, "cc5": 0.35, "cc6": 6.0, "cc7": 0.25, "cc8": 2.0, "cc9": 1.5,
+    "initialAwareness": 1.0, "errorTimeScaleCoefficient": 100.0, "errorNoiseIntensityCoefficient": 0.2,
+    "speedDifferenceErrorCoefficient": 0.15, "headwayErrorCoefficient": 0.75, "freeSpeedErrorCoefficient": 0.0,
+    "speedDifferenceChangePerceptionThreshold": 0.1, "headwayChangePerceptionThreshold": 0.1, "minAwareness": 0.1,
+}  # fmt: skip
+"""SUMO 1.28's own defaults for a passenger car (read from its source and confirmed by runs: ``docs/sumo.md``;
+EIDM's ``sigmaerror`` is 0.04 in the source and the binary, 0.1 in SUMO's documentation table)."""
+SOURCES = {
+    "COMMON": "SUMO's vType attributes (sumo.dlr.de/docs/Definition_of_Vehicles,_Vehicle_Types,_and_Routes.html)",
+    "krauss": "Krauss (1998); SUMO's default model, `sigma` its dawdling (MSCFModel_Krauss::dawdle2)",
+    "idm": "Treiber, Hennecke & Helbing (2000); SUMO's MSCFModel_IDM",
+    "eidm": "Salles, Kaufmann & Reuss (2020), the Extended IDM; SUMO's MSCFModel_EIDM",
+    "w99": "Wiedemann 99 as in PTV Vissim; SUMO's MSCFModel_W99",
+    "driverstate": "SUMO's driver state device (MSDriverState: OU perception errors; sumo.dlr.de/docs/Driver_State)",
+}
+"""Where each table of :func:`population_markdown` comes from."""
+
+
+def _cell(value: Value) -> str:
+    return f"U({value[0]:g}, {value[1]:g})" if isinstance(value, tuple) else f"{value:g}"
+
+
+def _default(key: str) -> str:
+    value = SUMO_DEFAULTS[key]
+    return value if isinstance(value, str) else f"{value:g}"
+
+
+def population_markdown() -> str:
+    """The populations as Markdown tables (``docs/sumo.md`` holds exactly this; a test checks it)."""
+    parts = []
+    tables = {"COMMON": COMMON, **POPULATIONS, "driverstate": DRIVERSTATE}
+    for name, table in tables.items():
+        title = {"COMMON": "every model", "driverstate": "`--driverstate` (`device.driverstate.<name>`)"}.get(
+            name, f"`{name}` (carFollowModel `{MODELS.get(name, '')}`)"
+        )
+        rows = "\n".join(
+            f"| `{key}` | {_cell(value)} | {_default(key)} | [{LIMITS[key][0]:g}, {LIMITS[key][1]:g}] |"
+            for key, value in table.items()
+        )
+        head = "| parameter | drawn per driver | SUMO's default | allowed |\n|---|---|---|---|"
+        parts.append(f"**{title}** — {SOURCES[name]}\n\n{head}\n{rows}\n")
+    return "\n".join(parts)

@@ -172,3 +172,9 @@ def test_cli_runs_and_reports(tmp_path: Path, capsys) -> None:
     assert len(accel) == 10 and 0.7 <= min(accel) and max(accel) <= 1.0
     assert cli.main(["sumo", "following", "--sigma", "0.5", "--out", str(tmp_path / "x")]) == 2
     assert "parameter 'sigma' is not one of model 'eidm'" in capsys.readouterr().err
+
+
+def test_docs_hold_the_population_tables() -> None:
+    from riskwarn_env.sumo.population import population_markdown
+
+    assert population_markdown() in Path("docs/sumo.md").read_text(encoding="utf-8")
