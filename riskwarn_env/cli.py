@@ -283,7 +283,9 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 EXPORT_FORMATS = ("riskwarn", "interaction", "highd")
-"""The formats of ``riskwarn export`` (``riskwarn_env.recordings.FORMATS``; tested equal, not imported: start-up)."""
+"""The formats of ``riskwarn export`` (the writable ``FORMATS``; tested equal, not imported: start-up)."""
+REPLAY_FORMATS = ("highd", "interaction", "riskwarn", "sumo")
+"""The formats of ``riskwarn replay`` (``riskwarn_env.recordings.FORMATS``; tested equal, not imported: start-up)."""
 
 
 def _export(args: argparse.Namespace) -> int:
@@ -310,6 +312,7 @@ def _replay(args: argparse.Namespace) -> int:
         "recording": args.recording,
         "format": args.format,
         "skip_bad_tracks": args.skip_bad_tracks,
+        "vtypes": args.vtypes,
         "egos": egos,
         "replay": {k: v for k, v in flags if v is not None},
         **nested,
@@ -329,9 +332,12 @@ def _track_id(text: str) -> int:
 
 def _add_replay_parser(sub: Any) -> None:
     rp = sub.add_parser("replay", help="a recording's drivers through the warnings, scored against observed events")
-    rp.add_argument("recording", metavar="RECORDING", help="a highD, INTERACTION or riskwarn recording file")
+    rp.add_argument("recording", metavar="RECORDING", help="a highD, INTERACTION, SUMO FCD or riskwarn recording")
     rp.add_argument("--out", default="out/replay", help="output directory; rerunning resumes (default: out/replay)")
-    rp.add_argument("--format", choices=EXPORT_FORMATS, help="the file's format (default: read from the file)")
+    rp.add_argument("--format", choices=REPLAY_FORMATS, help="the file's format (default: read from the file)")
+    rp.add_argument(
+        "--vtypes", nargs="+", metavar="FILE", help="SUMO FCD: files of its vTypes (default: those its config names)"
+    )
     rp.add_argument("--ego", nargs="+", help="track ids to replay as the ego, or all (default: all)")
     rp.add_argument("--others-path", choices=["heading", "logged"], help="the others' paths (default: heading)")
     rp.add_argument("--radius-m", type=float, help="others within this distance of the ego (default: 120)")

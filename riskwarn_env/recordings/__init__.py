@@ -1,6 +1,6 @@
-"""Recorded traffic in and out: highD, INTERACTION and the project's own format as one :class:`Recording`.
+"""Recorded traffic in and out: highD, INTERACTION, SUMO FCD and the project's own format as one :class:`Recording`.
 
-Plain NumPy and the csv module (no Gymnasium, no pandas). Public API:
+Plain NumPy, the csv module and xml.etree (no Gymnasium, no pandas, no SUMO). Public API:
 
 - :class:`Recording`: K tracks with per-frame arrays (``t_s``, ``x_m``, ``y_m``, ``vx_mps``, ``vy_mps``,
   ``heading_rad``) and per-track ``track_id``, ``length_m``, ``width_m``, ``agent_type``, in one right-handed
@@ -8,7 +8,8 @@ Plain NumPy and the csv module (no Gymnasium, no pandas). Public API:
 - :class:`Track`: one track's arrays; :class:`States`: the tracks present at one time.
 - :func:`load_recording`: read a file (format from its header or given); :func:`save_recording`: write the
   project's own format atomically (``load_recording(save_recording(rec, path))`` round-trips exactly).
-- :data:`FORMATS`: ``highd``, ``interaction``, ``riskwarn``.
+- :data:`FORMATS`: ``highd``, ``interaction``, ``riskwarn``, ``sumo`` (Eclipse SUMO's ``--fcd-output``, read
+  only: footprints from its vTypes, ``load_recording(path, vtypes=...)``; ``riskwarn_env.recordings.sumo_fcd``).
 - the export (:mod:`riskwarn_env.recordings.export`, which drives the envs; imported on first access):
   :func:`record_drive`, :func:`export_drives`, :func:`parse_seeds`, :class:`LiveRun`, :func:`load_live_run`,
   :func:`live_path`.

@@ -115,6 +115,7 @@ EXPORT_FILE_NAMES = {
     "highd": "{seed:02d}_tracks.csv",
 }
 """The recording file of each format and seed (highD's ``XX_tracksMeta.csv``, ``XX_recordingMeta.csv`` beside it)."""
+_WRITTEN = tuple(name for name in FORMATS if name in EXPORT_FILE_NAMES)  # sumo is read only
 DEFAULT_FORMATS = ("riskwarn",)
 """The formats of an export unless given."""
 _BOOL_FIELDS = tuple(name for name, kind in STEP_FIELD_TYPES.items() if kind is bool)
@@ -211,13 +212,13 @@ def _check_seeds(seeds: Any, what: str = "seeds") -> list[int]:
 
 
 def _check_formats(formats: Any, drive: _Drive) -> tuple[str, ...]:
-    """``formats`` (a name or names of :data:`~riskwarn_env.recordings.FORMATS`) checked, each once."""
+    """``formats`` (names of :data:`~riskwarn_env.recordings.FORMATS` the export writes) checked, each once."""
     names = (formats,) if isinstance(formats, str) else formats
     if not isinstance(names, Iterable):
         raise ConfigError(f"formats={formats!r} must be format names, e.g. ('riskwarn', 'highd')")
-    names = tuple(check_choice("format", name, FORMATS) for name in names)
+    names = tuple(check_choice("format", name, _WRITTEN) for name in names)
     if not names or len(set(names)) < len(names):
-        raise ConfigError(f"formats={list(names)} must name each format once, at least one of {list(FORMATS)}")
+        raise ConfigError(f"formats={list(names)} must name each format once, at least one of {list(_WRITTEN)}")
     rate = drive.env_config.policy_frequency_hz
     if "interaction" in names and rate != interaction.FRAME_RATE_HZ:
         raise ConfigError(
@@ -654,7 +655,7 @@ def export_drives(
         driver_spec: a :func:`~riskwarn_env.drivers.make_driver` spec.
         seeds: the seeds (integers) or a :func:`parse_seeds` text such as ``"0-9"``.
         out_dir: the directory (created if missing).
-        formats: names of :data:`~riskwarn_env.recordings.FORMATS` (or one name).
+        formats: names of :data:`~riskwarn_env.recordings.FORMATS` but ``sumo`` (or one name).
         env_config: the env's config keys or object, as in :func:`record_drive`.
         warning_config: the warning system's config keys or object, as in :func:`record_drive`.
 

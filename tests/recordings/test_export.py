@@ -12,7 +12,8 @@ from highway_env.vehicle.kinematics import Vehicle
 
 from riskwarn_env import ConfigError
 from riskwarn_env.envs import FollowingConfig
-from riskwarn_env.recordings import FORMATS, load_recording, save_recording
+from riskwarn_env.recordings import FORMATS as ALL_FORMATS
+from riskwarn_env.recordings import load_recording, save_recording
 from riskwarn_env.recordings.export import (
     EGO_TRACK_ID,
     LIVE_COLUMNS,
@@ -31,6 +32,7 @@ from riskwarn_env.recordings.export import (
 from riskwarn_env.recordings.tracks import MIN_HEADING_SPEED_MPS
 from riskwarn_env.warning.system import STEP_FIELD_TYPES
 
+FORMATS = tuple(name for name in ALL_FORMATS if name != "sumo")  # the written formats: SUMO FCD is read only
 FAMILIES = ("riskwarn/Following-v1", "riskwarn/Intersection-v1")
 PERSONAS = ("hdm:confident", "risk_maps:defensive")
 SEED = 7
@@ -263,10 +265,9 @@ def test_vehicles_that_appear_late_or_leave_get_shorter_tracks_and_one_frame_one
 
 
 def test_the_export_command_runs_its_arguments_and_refuses_bad_ones(tmp_path, capsys):
-    from riskwarn_env.cli import EXPORT_FORMATS, build_parser
-    from riskwarn_env.recordings import FORMATS
+    from riskwarn_env.cli import EXPORT_FORMATS, REPLAY_FORMATS, build_parser
 
-    assert set(EXPORT_FORMATS) == set(FORMATS)
+    assert set(EXPORT_FORMATS) == set(FORMATS) and set(REPLAY_FORMATS) == set(ALL_FORMATS)
     parser = build_parser()
     out = tmp_path / "drives"
     argv = [

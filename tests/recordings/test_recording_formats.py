@@ -131,7 +131,7 @@ def test_own_format_file_is_read_as_written():
     assert moto.y_m.tolist() == [3.5, 3.3]
 
 
-@pytest.mark.parametrize("name", ["01_tracks.csv", "vehicle_tracks_000.csv", "own_format.csv"])
+@pytest.mark.parametrize("name", ["01_tracks.csv", "vehicle_tracks_000.csv", "own_format.csv", "sumo/fcd.xml"])
 def test_save_then_load_round_trips_exactly(name, tmp_path):
     recording = load_recording(DATA / name)
     again = load_recording(save_recording(recording, tmp_path / "saved.csv"))
@@ -195,7 +195,12 @@ def test_save_refuses_what_is_no_recording_and_names_an_unwritable_path(tmp_path
 
 @pytest.mark.parametrize(
     ("name", "fmt"),
-    [("01_tracks.csv", "highd"), ("vehicle_tracks_000.csv", "interaction"), ("own_format.csv", "riskwarn")],
+    [
+        ("01_tracks.csv", "highd"),
+        ("vehicle_tracks_000.csv", "interaction"),
+        ("own_format.csv", "riskwarn"),
+        ("sumo/fcd.xml", "sumo"),  # read only: its round trip is through the own format (above)
+    ],
 )
 def test_the_format_is_read_from_the_file(name, fmt):
     assert detect_format(DATA / name) == fmt

@@ -10,8 +10,9 @@ from typing import Any, ClassVar
 
 from riskwarn_env.evaluation.protocol_config import ProtocolConfig, check_shared_keys
 from riskwarn_env.recordings.events import HARD_BRAKING_MPS2, PET_CONFLICT_S, TTC_CONFLICT_S
-from riskwarn_env.recordings.loading import FORMATS
+from riskwarn_env.recordings.loading import FORMATS, detect_format
 from riskwarn_env.recordings.scenes import ReplayConfig
+from riskwarn_env.recordings.sumo_fcd import vtype_paths
 from riskwarn_env.risk.config import RiskMapsConfig
 from riskwarn_env.validation import ConfigError, check_bool, check_choice, check_int, check_range
 from riskwarn_env.warning.config import WarningConfig
@@ -52,7 +53,10 @@ class RecordingReplayConfig(ProtocolConfig):
     recording: str = ""
     """The recording file (``riskwarn_env.recordings.load_recording``; its content hash is in the fingerprint)."""
     format: str | None = None
-    """Its format (``highd``, ``interaction``, ``riskwarn``); None: read from the file."""
+    """Its format (``highd``, ``interaction``, ``riskwarn``, ``sumo``); None: read from the file."""
+    vtypes: Any = None
+    """SUMO FCD only: the files defining its vehicles' vTypes (a list of paths; their content hash is in the
+    fingerprint); None: the route and additional files the FCD's configuration names."""
     skip_bad_tracks: bool = False
     """Leave out tracks with a per-track problem (reported in the summary) instead of refusing the file."""
     egos: Any = "all"
@@ -88,6 +92,7 @@ class RecordingReplayConfig(ProtocolConfig):
         if self.format is not None:
             check_choice("format", self.format, FORMATS)
         set_(self, "skip_bad_tracks", check_bool("skip_bad_tracks", self.skip_bad_tracks))
+        set_(self, "vtypes", self._check_vtypes())
         set_(self, "egos", _check_egos(self.egos))
         replay = self.replay
         set_(self, "replay", replay if isinstance(replay, ReplayConfig) else ReplayConfig.from_dict(replay))
@@ -100,9 +105,24 @@ class RecordingReplayConfig(ProtocolConfig):
         if self.min_lead_s > self.horizon_s:
             raise ConfigError(f"min_lead_s={self.min_lead_s} must be <= horizon_s={self.horizon_s}")
 
+    def _check_vtypes(self) -> tuple[str, ...] | None:
+        """``vtypes`` as a tuple of file paths, for a SUMO FCD recording only."""
+        if self.vtypes is None:
+            return None
+        paths = vtype_paths(self.vtypes)
+        fmt = self.format or detect_format(self.recording)
+        if fmt != "sumo":
+            raise ConfigError(f"vtypes is for SUMO FCD recordings (format 'sumo') only; {self.recording!r} is {fmt!r}")
+        return tuple(str(p) for p in paths)
+
     def protocol_dict(self) -> dict[str, Any]:
-        """The keys that determine the jobs, and the recording's content hash (a changed file: new jobs)."""
-        return {**super().protocol_dict(), "recording_sha256": file_sha256(self.recording)}
+        """The keys that determine the jobs, and the recording's (and vType files') content hash (changed: new jobs)."""
+        keys = {**super().protocol_dict(), "recording_sha256": file_sha256(self.recording)}
+        if self.vtypes is None:
+            del keys["vtypes"]  # the fingerprints of runs made before the key existed stay the same
+        else:
+            keys["vtypes_sha256"] = [file_sha256(p) for p in self.vtypes]
+        return keys
 
     def with_seeds(self, seeds: int) -> RecordingReplayConfig:
         """A recording has no seeds: ``--seeds N`` replays its first N tracks as the egos."""

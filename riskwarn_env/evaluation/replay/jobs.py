@@ -53,14 +53,16 @@ class ReplayJob:
 
 
 @functools.lru_cache(maxsize=2)
-def read_recording(path: str, file_format: str | None, skip_bad_tracks: bool) -> Recording:
+def read_recording(
+    path: str, file_format: str | None, skip_bad_tracks: bool, vtypes: tuple[str, ...] | None = None
+) -> Recording:
     """The recording of ``path`` (read once per process: every job of a run replays the same file)."""
-    return load_recording(path, format=file_format, skip_bad_tracks=skip_bad_tracks)
+    return load_recording(path, format=file_format, skip_bad_tracks=skip_bad_tracks, vtypes=vtypes)
 
 
 def recording_of(config: RecordingReplayConfig) -> Recording:
     """The config's recording."""
-    return read_recording(config.recording, config.format, config.skip_bad_tracks)
+    return read_recording(config.recording, config.format, config.skip_bad_tracks, config.vtypes)
 
 
 def run_job(job: ReplayJob, config: RecordingReplayConfig) -> dict[str, Any]:
