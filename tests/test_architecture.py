@@ -20,6 +20,7 @@ from riskwarn_env.envs.warning_task import WarningTaskConfig
 from riskwarn_env.evaluation import PaperConfig, PopulationConfig
 from riskwarn_env.recordings import ReplayConfig
 from riskwarn_env.risk import RiskMapsConfig
+from riskwarn_env.sumo import SumoConfig
 from riskwarn_env.validation import Config
 from riskwarn_env.warning import WarningConfig
 
@@ -95,6 +96,7 @@ CONFIGS = [
     WarningTaskConfig,
     Imperfections,
     ReplayConfig,
+    SumoConfig,
     *ENV_CONFIG_CLASSES.values(),
 ]
 

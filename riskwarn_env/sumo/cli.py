@@ -5,19 +5,19 @@ from __future__ import annotations
 import argparse
 from typing import Any
 
-__all__ = ["add_parser"]
+from riskwarn_env.sumo.config import SumoConfig
+from riskwarn_env.sumo.population import MODELS, parse_param
+from riskwarn_env.sumo.scenarios import SCENARIOS
+from riskwarn_env.sumo.simulation import simulate
 
-SCENARIO_NAMES = ("following", "crossing", "all-way-stop", "stop-and-go")
-"""``riskwarn_env.sumo.SCENARIOS`` (tested equal; not imported here, to keep the CLI's start-up light)."""
-MODEL_NAMES = ("krauss", "idm", "eidm", "w99")
-"""``riskwarn_env.sumo.MODELS`` (tested equal)."""
+__all__ = ["add_parser"]
 
 
 def add_parser(sub: Any) -> None:
     """Add ``riskwarn sumo`` to the subcommands ``sub``."""
     sp = sub.add_parser("sumo", help="run a SUMO scenario with SUMO's drivers; FCD + SSM recorded (the sumo extra)")
-    sp.add_argument("scenario", choices=SCENARIO_NAMES, help="the scenario (docs/sumo.md)")
-    sp.add_argument("--model", choices=MODEL_NAMES, default="eidm", help="car-following model (default: eidm)")
+    sp.add_argument("scenario", choices=tuple(SCENARIOS), help="the scenario (docs/sumo.md)")
+    sp.add_argument("--model", choices=tuple(MODELS), default="eidm", help="car-following model (default: eidm)")
     sp.add_argument("--vehicles", type=int, default=40, help="vehicles in the run, in [2, 5000] (default: 40)")
     sp.add_argument("--seconds", type=float, default=300.0, help="simulated time [s] (default: 300)")
     sp.add_argument("--seed", type=int, default=0, help="SUMO's --seed and the project's draws (default: 0)")
@@ -38,10 +38,6 @@ def add_parser(sub: Any) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Build the config from the flags, run it, print where the recording is."""
-    from riskwarn_env.sumo.config import SumoConfig
-    from riskwarn_env.sumo.population import parse_param
-    from riskwarn_env.sumo.simulation import simulate
-
     params = dict(parse_param(text) for text in args.param)
     if args.sigma is not None:
         params["sigma"] = args.sigma

@@ -11,10 +11,12 @@ from __future__ import annotations
 
 import contextlib
 import dataclasses
+import importlib.metadata
 import json
 import os
 import platform
 import shutil
+import sys
 import time
 from collections.abc import Callable
 from pathlib import Path
@@ -54,7 +56,10 @@ BRAKE_MIN_SPEED_MPS = 2.0
 """A scripted hard brake picks among the vehicles faster than this [m/s]."""
 
 StepHook = Callable[[ModuleType, float], None]
-"""Called with (libsumo, time_s) before every step: the co-simulation's seam."""
+"""Called with (libsumo, time_s) before every step: the co-simulation's seam. A hook with a ``finish(directory)``
+method is called once after the run: it writes its files into ``directory`` (moved into ``out`` with SUMO's) and
+returns keys merged into ``summary.json`` (its ``fingerprint`` replaces the config's: a run a hook changed is not
+the config's plain run)."""
 
 
 @dataclasses.dataclass(frozen=True)
@@ -186,8 +191,6 @@ def _cut_in(ts: ModuleType, event: Event) -> str | None:
 @contextlib.contextmanager
 def _console_to(path: Path) -> Any:
     """SUMO's console output (warnings on stderr, messages on stdout) into ``path``: libsumo prints from C++."""
-    import sys
-
     sys.stdout.flush(), sys.stderr.flush()
     saved = [os.dup(1), os.dup(2)]
     with path.open("ab") as log:
@@ -277,9 +280,11 @@ def _existing(out: Path, config: SumoConfig) -> SumoRun | None:
 
 
 def _versions() -> dict[str, str]:
-    from riskwarn_env import __version__
-
-    return {"riskwarn_env": __version__, **installation.versions(), "python": platform.python_version()}
+    return {
+        "riskwarn_env": importlib.metadata.version("riskwarn-env"),
+        **installation.versions(),
+        "python": platform.python_version(),
+    }
 
 
 def simulate(
@@ -309,12 +314,14 @@ def simulate(
     try:
         plan, _ = _write_inputs(config, staging)
         counts = _run_sumo(config, staging, plan, hook)
+        finish = getattr(hook, "finish", None)
+        extra = finish(staging) if callable(finish) else {}
         for path in sorted(staging.iterdir()):
             os.replace(path, out / path.name)
         summary = {
             "config": config.to_dict(), "fingerprint": config.fingerprint, "scenario": plan.scenario,
             "speed_limit_mps": plan.network.speed_limit_mps, **counts,
-            "versions": _versions(), "machine": {"platform": platform.platform(), "cpus": os.cpu_count()},
+            "versions": _versions(), "machine": {"platform": platform.platform(), "cpus": os.cpu_count()}, **extra,
         }  # fmt: skip
         write_json(out / "summary.json", summary)
     finally:

@@ -10,9 +10,7 @@ import numpy as np
 import pytest
 
 from riskwarn_env import cli
-from riskwarn_env.sumo import MODELS, SCENARIOS, SumoConfig, SumoMissing, draw_population, simulate
-from riskwarn_env.sumo import cli as sumo_cli
-from riskwarn_env.sumo import installation
+from riskwarn_env.sumo import MODELS, SCENARIOS, SumoConfig, SumoMissing, draw_population, installation, simulate
 from riskwarn_env.sumo.population import COMMON, DRIVERSTATE, LIMITS, POPULATIONS, parse_param
 from riskwarn_env.validation import ConfigError
 
@@ -75,11 +73,6 @@ def test_population_draws_are_seeded_and_in_range() -> None:
     state = draw_population("krauss", 3, np.random.default_rng(0), driverstate=True)[0].xml()
     assert 'key="has.driverstate.device" value="true"' in state
     assert all(f'key="device.driverstate.{name}"' in state for name in DRIVERSTATE)
-
-
-def test_cli_names_match_the_package() -> None:
-    assert sumo_cli.SCENARIO_NAMES == tuple(SCENARIOS)
-    assert sumo_cli.MODEL_NAMES == tuple(MODELS)
 
 
 @pytest.mark.parametrize("scenario", list(SCENARIOS))
