@@ -34,6 +34,10 @@ ARM_LENGTH_M = 200.0
 RING_SPACING_M = 15.0
 """Ring length per vehicle [m] (Sugiyama et al. 2008: 22 cars on 230 m, 10.5 m each; 15 m keeps the default
 populations slow and dense without a standstill; IDM drivers with accel below 1 m/s² make waves)."""
+ALL_WAY_HEADWAY_S = 2.5
+"""Mean time between arrivals at the all-way stop [s]: 1440 vehicles/h from four arms, dense for a single-lane
+all-way stop [choice] (SUMO's stops are brief and lets non-conflicting movements go together, so its queues
+stay short: ``docs/sumo.md``)."""
 LANE_WIDTH_M = 3.2
 """SUMO's default lane width [m]."""
 
@@ -149,7 +153,10 @@ def _crossings(junction: str) -> Callable[[np.random.Generator, int, float, list
     def plan(rng: np.random.Generator, vehicles: int, seconds: float, vtypes: list[str]) -> Plan:
         network, routes = _crossing_network(junction)
         names = sorted(routes)
-        depart = np.sort(rng.uniform(0.0, max(seconds - 40.0, 1.0), vehicles))
+        window_s = max(seconds - 40.0, 1.0)
+        if junction == "allway_stop":  # dense: arrivals at 1 per ALL_WAY_HEADWAY_S, above the stop's capacity
+            window_s = min(window_s, vehicles * ALL_WAY_HEADWAY_S)
+        depart = np.sort(rng.uniform(0.0, window_s, vehicles))
         route = rng.integers(0, len(names), vehicles)
         departures = tuple(Departure(f"veh{k}", vtypes[k], names[route[k]], float(depart[k])) for k in range(vehicles))
         return Plan("crossing" if junction == "priority" else "all-way-stop", network, routes, departures, ())
