@@ -41,6 +41,7 @@ from riskwarn_env.risk.scene import Actuator, Scene, Vehicle
 from riskwarn_env.sumo.config import SumoConfig
 from riskwarn_env.sumo.population import DRIVERSTATE_MODELS
 from riskwarn_env.sumo.simulation import SPEED_MODE_HARD_BRAKE, SumoRun, simulate
+from riskwarn_env.sumo.ssm import read_ssm, ssm_conflicts
 from riskwarn_env.validation import Config, ConfigError, check_choice, check_int, check_range
 from riskwarn_env.warning.config import WarningConfig
 from riskwarn_env.warning.metrics import SYSTEMS
@@ -59,8 +60,8 @@ __all__ = [
 
 SYSTEMS_UNDER_TEST = ("none", *SYSTEMS)
 """The warning a driver hears: ``none`` (signals computed, nothing acts), ``personalized``, ``baseline``, ``ttc``."""
-DEFAULT_EQUIPPED = 8
-"""Equipped vehicles by default: a 300 s, 40-vehicle run in about a minute on 2 cores (measured: docs)."""
+DEFAULT_EQUIPPED = 10
+"""Equipped vehicles by default: a 300 s, 40-vehicle following run then plans 15 000 scenes, 45–90 s at 3–6 ms each."""
 WARNING_REACTION_TIME_S = Imperfections().warning_reaction_time_s
 """t_w: the envs' closed loop (``docs/drivers.md``): a rising warning ends a distraction this much later [s]."""
 AWARENESS_KEY = "device.driverstate.awareness"
@@ -78,7 +79,9 @@ WARNING_COLUMNS = (
 DISTRACTION_COLUMNS = ("vehicle", "equipped", "start_s", "planned_end_s", "end_s", "ended_by_warning")
 """``distraction.csv``: every episode that began while its vehicle drove (``end_s`` earlier when a warning ended it)."""
 ONSET_COLUMNS = ("time_s", "vehicle", "equipped", "kind")
-"""``onsets.csv``: every counted event (``hard_brake``, ``leader_conflict``, ``scene_conflict``) as it began."""
+"""``onsets.csv``: every counted event as it began: ``hard_brake``, ``leader_conflict``, ``scene_conflict`` and SUMO's
+SSM conflicts ``ssm_ttc_conflict``, ``ssm_drac_conflict``, ``ssm_pet_conflict``."""
+SSM_MEASURES = ("ttc", "drac", "pet")
 
 
 @dataclasses.dataclass(frozen=True)
@@ -308,6 +311,7 @@ class CosimHook:
         self.scene_close = np.zeros(count, dtype=bool)
         self.warned = np.zeros((count, len(SYSTEMS)), dtype=bool)
         self.counts = {"hard_brakes": np.zeros(count, int), "leader_conflicts": np.zeros(count, int)}
+        self.counts |= {f"ssm_{m}_conflicts": np.zeros(count, int) for m in SSM_MEASURES}
         self.counts |= {
             "scene_conflicts": np.zeros(count, int),
             **{f"{s}_warnings": np.zeros(count, int) for s in SYSTEMS},
@@ -507,7 +511,9 @@ class CosimHook:
         """Write ``warnings.csv`` and ``distraction.csv`` into ``directory``; the summary's ``cosim`` block."""
         rows = (dict(zip(WARNING_COLUMNS, row, strict=True)) for row in self.rows)
         write_csv(directory / "warnings.csv", WARNING_COLUMNS, rows)
-        write_csv(directory / "onsets.csv", ONSET_COLUMNS, self.onsets)
+        self._count_ssm(directory / "ssm.xml")
+        onsets = sorted(self.onsets, key=lambda row: (row["time_s"], row["vehicle"], row["kind"]))
+        write_csv(directory / "onsets.csv", ONSET_COLUMNS, onsets)
         episodes = self._episodes()
         write_csv(directory / "distraction.csv", DISTRACTION_COLUMNS, episodes)
         collisions = _collisions(directory / "collisions.xml")
@@ -526,6 +532,14 @@ class CosimHook:
                 "cost": cost,
             },
         }
+
+    def _count_ssm(self, path: Path) -> None:
+        """Count SUMO's SSM conflicts: TTC < 1.5 s, DRAC > 3.4 m/s², PET < 1.5 s (``ssm.ssm_conflicts``)."""
+        if not path.is_file():
+            return
+        for ego, events in ssm_conflicts(read_ssm(path)).items():
+            for event in events:
+                self._onsets(f"ssm_{event.measure.lower()}_conflict", event.time_s, np.array([self.number[ego]]))
 
     def _episodes(self) -> list[dict[str, Any]]:
         """Every distraction episode that began while its vehicle was in the network."""
@@ -562,7 +576,7 @@ def _counts(hook: CosimHook, episodes: list[dict[str, Any]], collisions: list[tu
         km = float(hook.odometer_m[mask].sum()) / 1000.0
         events = {name: int(values[mask].sum()) for name, values in hook.counts.items()}
         if group == "all":
-            events = {k: v for k, v in events.items() if k == "hard_brakes" or k == "leader_conflicts"}
+            events = {k: v for k, v in events.items() if k in _OF_ALL}
             events["collisions"] = len(collisions)
         else:
             events["collisions"] = sum(1 for pair in collisions if names & set(pair))
@@ -577,7 +591,9 @@ def _counts(hook: CosimHook, episodes: list[dict[str, Any]], collisions: list[tu
     return out
 
 
-_RATED = ("hard_brakes", "leader_conflicts", "scene_conflicts", "collisions")
+_OF_ALL = ("hard_brakes", "leader_conflicts", *(f"ssm_{m}_conflicts" for m in SSM_MEASURES))
+"""The counts of every vehicle (the others need the warning systems: the equipped vehicles' only)."""
+_RATED = (*_OF_ALL, "scene_conflicts", "collisions")
 """The counts also given per 100 vehicle-km."""
 
 

@@ -66,6 +66,19 @@ def test_a_warning_onset_ends_the_distraction_after_the_reaction_time(run):
     assert counts["distractions_ended_by_warning"] == len(ended) and counts["personalized_warnings"] > 0
 
 
+def test_the_counts_are_the_onsets_and_include_sumos_ssm_conflicts(run):
+    onsets = _rows(run.out / "onsets.csv")
+    counts = run.summary["cosim"]["counts"]
+    kinds = ("hard_brake", "leader_conflict", "ssm_ttc_conflict", "ssm_drac_conflict", "ssm_pet_conflict")
+    for kind in kinds:
+        assert counts["all"][f"{kind}s"] == sum(o["kind"] == kind for o in onsets)
+        assert counts["equipped"][f"{kind}s"] == sum(o["kind"] == kind and o["equipped"] == "1" for o in onsets)
+    assert counts["equipped"]["scene_conflicts"] == sum(o["kind"] == "scene_conflict" for o in onsets)
+    assert counts["all"]["hard_brakes"] > 0 and (run.out / "ssm.xml").is_file()  # read; no SSM conflict in 40 s
+    km = counts["all"]["vehicle_km"]
+    assert counts["all"]["hard_brakes_per_100km"] == pytest.approx(100.0 * counts["all"]["hard_brakes"] / km, abs=1e-3)
+
+
 def test_the_same_seed_and_system_give_the_same_outputs(run, tmp_path):
     again = cosimulate(CONFIG, tmp_path, "personalized", equipped=4, distraction=DISTRACTION)
     for name in ("warnings.csv", "distraction.csv", "onsets.csv", "population.csv", "events.json"):
