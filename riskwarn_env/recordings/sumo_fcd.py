@@ -69,6 +69,7 @@ __all__ = [
     "UTM_FRAME",
     "VCLASS_ALIASES",
     "VCLASS_FOOTPRINTS_M",
+    "named_output",
     "read_sumo_fcd",
     "vtype_paths",
     "xml_root",
@@ -398,6 +399,27 @@ def _base_dir(path: Path, options: dict[str, str]) -> Path:
     if parts and not Path(*parts).is_absolute() and ".." not in parts and absolute.parts[-len(parts) :] == parts:
         return absolute.parents[len(parts) - 1]
     return path.parent
+
+
+def named_output(path: str | os.PathLike[str], option: str) -> Path | None:
+    """The file the FCD's configuration comment names under ``option`` (e.g. ``device.ssm.file``), or None.
+
+    Resolved as the vType files are (:func:`_base_dir`); only the file's head is read.
+    """
+    path, text = Path(path), None
+    try:
+        with path.open("rb") as f:
+            for event, element in ET.iterparse(f, events=("comment", "start")):
+                if event == "start":
+                    break
+                if _CONFIGURATION.search(element.text or ""):
+                    text = element.text
+                    break
+    except (ET.ParseError, OSError):
+        return None
+    options = _options(text)
+    name = options.get(option, "").strip()
+    return _base_dir(path, options) / name if name else None
 
 
 def _named_files(path: Path, options: dict[str, str]) -> list[Path]:

@@ -18,11 +18,13 @@ __all__ = ["PROTOCOL", "RecordingReplayConfig", "ReplayJob", "ReplaySummary"]
 
 def headline(summary: Record) -> list[str]:
     """Per system: alerts per hour, warned steps, precision and recall against observable events."""
-    lines = [f"{len(summary.drivers)} drivers, {summary.hours:.2f} h, {summary.conflicts} conflicts"]
+    ssm = f", {summary.ssm.conflicts} SSM conflicts" if summary.ssm else ""
+    lines = [f"{len(summary.drivers)} drivers, {summary.hours:.2f} h, {summary.conflicts} conflicts{ssm}"]
     for system, t in summary.totals.items():
         lines.append(
             f"{system:12s} alerts/h {t.alerts_per_hour:7.1f}  warned steps {t.warned_fraction:.2f}  "
             f"precision {t.precision:.2f}  recall {t.recall:.2f}"
+            + (f"  SSM precision {t.ssm_precision:.2f}  recall {t.ssm_recall:.2f}" if summary.ssm else "")
         )
     return lines
 

@@ -12,7 +12,7 @@ from riskwarn_env.evaluation.protocol_config import ProtocolConfig, check_shared
 from riskwarn_env.recordings.events import HARD_BRAKING_MPS2, PET_CONFLICT_S, TTC_CONFLICT_S
 from riskwarn_env.recordings.loading import FORMATS, detect_format
 from riskwarn_env.recordings.scenes import ReplayConfig
-from riskwarn_env.recordings.sumo_fcd import vtype_paths
+from riskwarn_env.recordings.sumo_fcd import named_output, vtype_paths
 from riskwarn_env.risk.config import RiskMapsConfig
 from riskwarn_env.validation import ConfigError, check_bool, check_choice, check_int, check_range
 from riskwarn_env.warning.config import WarningConfig
@@ -46,7 +46,7 @@ class RecordingReplayConfig(ProtocolConfig):
     """
 
     NOT_IN_FINGERPRINT: ClassVar[tuple[str, ...]] = ("hard_braking_mps2", "ttc_conflict_s", "pet_conflict_s")
-    NOT_IN_FINGERPRINT += ("horizon_s", "min_lead_s")
+    NOT_IN_FINGERPRINT += ("horizon_s", "min_lead_s", "ssm")
 
     protocol: str = "replay"
     """Which protocol this config is for."""
@@ -57,6 +57,10 @@ class RecordingReplayConfig(ProtocolConfig):
     vtypes: Any = None
     """SUMO FCD only: the files defining its vehicles' vTypes (a list of paths; their content hash is in the
     fingerprint); None: the route and additional files the FCD's configuration names."""
+    ssm: str | None = "auto"
+    """SUMO FCD only: SUMO's SSM output (``riskwarn_env.sumo.read_ssm``), an independent reference the alerts are
+    scored against beside the project's own events; ``auto``: the ``ssm.xml`` beside the FCD if there is one;
+    None: none. Scoring only (not in the fingerprint)."""
     skip_bad_tracks: bool = False
     """Leave out tracks with a per-track problem (reported in the summary) instead of refusing the file."""
     egos: Any = "all"
@@ -93,6 +97,7 @@ class RecordingReplayConfig(ProtocolConfig):
             check_choice("format", self.format, FORMATS)
         set_(self, "skip_bad_tracks", check_bool("skip_bad_tracks", self.skip_bad_tracks))
         set_(self, "vtypes", self._check_vtypes())
+        self._check_ssm()
         set_(self, "egos", _check_egos(self.egos))
         replay = self.replay
         set_(self, "replay", replay if isinstance(replay, ReplayConfig) else ReplayConfig.from_dict(replay))
@@ -114,6 +119,29 @@ class RecordingReplayConfig(ProtocolConfig):
         if fmt != "sumo":
             raise ConfigError(f"vtypes is for SUMO FCD recordings (format 'sumo') only; {self.recording!r} is {fmt!r}")
         return tuple(str(p) for p in paths)
+
+    def _check_ssm(self) -> None:
+        if self.ssm is None or self.ssm == "auto":
+            return
+        if not isinstance(self.ssm, str) or not Path(self.ssm).is_file():
+            raise ConfigError(f"ssm={self.ssm!r} must be 'auto', None or an existing file (SUMO's SSM output)")
+        fmt = self.format or detect_format(self.recording)
+        if fmt != "sumo":
+            raise ConfigError(f"ssm is for SUMO FCD recordings (format 'sumo') only; {self.recording!r} is {fmt!r}")
+
+    def ssm_path(self) -> str | None:
+        """The SSM file to score against, or None.
+
+        ``auto``: the one a SUMO FCD's configuration names (``device.ssm.file``), else ``ssm.xml`` beside it.
+        """
+        if self.ssm != "auto":
+            return self.ssm
+        if (self.format or detect_format(self.recording)) != "sumo":
+            return None
+        for candidate in (named_output(self.recording, "device.ssm.file"), Path(self.recording).with_name("ssm.xml")):
+            if candidate is not None and candidate.is_file():
+                return str(candidate)
+        return None
 
     def protocol_dict(self) -> dict[str, Any]:
         """The keys that determine the jobs, and the recording's (and vType files') content hash (changed: new jobs)."""

@@ -56,6 +56,26 @@ def _totals(summary: ReplaySummary) -> list[str]:
         "",
         *markdown_table(header, rows),
         "",
+        *_ssm(summary),
+    ]
+
+
+def _ssm(summary: ReplaySummary) -> list[str]:
+    """The scores against SUMO's SSM device, when the recording came with its log."""
+    if summary.ssm is None:
+        return []
+    rows = [
+        [s, fmt(t.ssm_precision), fmt(t.ssm_recall), fmt(t.ssm_lead_time_s_median)] for s, t in summary.totals.items()
+    ]
+    return [
+        "## Against SUMO's SSM device",
+        "",
+        f"An independent reference: `{summary.ssm.path}`, {summary.ssm.conflicts} conflict onsets of the egos "
+        f"(TTC and PET below this run's thresholds, DRAC above {summary.ssm.drac_mps2:g} m/s²). Precision: alerts "
+        "followed by an SSM conflict or a hard braking within the horizon; recall: SSM conflicts preceded by an alert.",
+        "",
+        *markdown_table(["system", "precision", "recall", "lead [s]"], rows),
+        "",
     ]
 
 

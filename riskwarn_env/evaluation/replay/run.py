@@ -18,9 +18,12 @@ from riskwarn_env.evaluation.replay.summary import (
     DriverSystem,
     RecordingInfo,
     ReplaySummary,
+    SsmReference,
     SystemScores,
 )
 from riskwarn_env.recordings.events import alert_scores
+from riskwarn_env.recordings.recording import Recording
+from riskwarn_env.sumo.ssm import DRAC_CONFLICT_MPS2, read_ssm, ssm_conflicts
 from riskwarn_env.validation import ConfigError
 from riskwarn_env.warning.metrics import SYSTEMS
 
@@ -51,6 +54,23 @@ def plan(config: RecordingReplayConfig) -> Plan:
     yield Phase("drivers", [ReplayJob(ego) for ego in egos_of(config)])
 
 
+def ssm_events_of(config: RecordingReplayConfig, recording: Recording) -> dict[int, np.ndarray] | None:
+    """Per track id its SSM conflict onsets [s] (the config's TTC and PET thresholds), or None without an SSM log."""
+    path = config.ssm_path()
+    if path is None:
+        return None
+    events = ssm_conflicts(read_ssm(path), ttc_s=config.ttc_conflict_s, pet_s=config.pet_conflict_s)
+    ids = recording.metadata.get("sumo_ids", {})
+    return {int(k): np.unique([e.time_s for e in events.get(sumo_id, ())]) for k, sumo_id in ids.items()}
+
+
+def _with_ssm(events: list[dict[str, np.ndarray]], rows: list[dict], ssm: dict[int, np.ndarray] | None) -> None:
+    """Add each drive's SSM conflicts (key ``ssm``) to its events, when there is an SSM log."""
+    if ssm is not None:
+        for row, e in zip(rows, events, strict=True):
+            e["ssm"] = ssm.get(row["ego"], np.zeros(0))
+
+
 def _driver(row: dict[str, Any], events: dict[str, np.ndarray]) -> DriverRecord:
     series = row["series"]
     applied = np.asarray(series["applied_acceleration_mps2"], dtype=float)
@@ -73,6 +93,8 @@ def _driver(row: dict[str, Any], events: dict[str, np.ndarray]) -> DriverRecord:
         conflict_times_s=[round(float(t), 3) for t in events["conflicts"]],
         hard_braking_times_s=[round(float(t), 3) for t in events["hard_braking"]],
         systems={s: _driver_system(row, s, steps) for s in SYSTEMS},
+        ssm_conflicts=len(events["ssm"]) if "ssm" in events else None,
+        ssm_conflict_times_s=[round(float(t), 3) for t in events["ssm"]] if "ssm" in events else None,
     )
 
 
@@ -82,13 +104,12 @@ def _driver_system(row: dict[str, Any], system: str, steps: int) -> DriverSystem
     return DriverSystem(warned, len(alerts), [round(float(t), 3) for t in alerts])
 
 
-def _scores(config: RecordingReplayConfig, rows: list[dict], events: list[dict], system: str) -> SystemScores:
-    """One system's alerts against every drive's events (drives scored one by one, then pooled)."""
-    hours = sum(r["duration_s"] for r in rows) / 3600
+def _against(config: RecordingReplayConfig, rows: list[dict], events: list[dict], system: str, key: str) -> dict:
+    """One system's alerts against every drive's ``key`` conflicts (and hard brakings): drives one by one, pooled."""
     per_drive = [
         (
-            alert_scores(alert_times_s(r, system), np.union1d(e["conflicts"], e["hard_braking"]), config.horizon_s),
-            alert_scores(alert_times_s(r, system), e["conflicts"], config.horizon_s, config.min_lead_s),
+            alert_scores(alert_times_s(r, system), np.union1d(e[key], e["hard_braking"]), config.horizon_s),
+            alert_scores(alert_times_s(r, system), e[key], config.horizon_s, config.min_lead_s),
         )
         for r, e in zip(rows, events, strict=True)
     ]
@@ -96,16 +117,30 @@ def _scores(config: RecordingReplayConfig, rows: list[dict], events: list[dict],
     conflicts = sum(c.events for _, c in per_drive)
     leads = np.concatenate([c.lead_times_s for _, c in per_drive]) if per_drive else np.zeros(0)
     leads = leads[~np.isnan(leads)]
+    return {
+        "alerts": alerts,
+        "drives_warned": sum(p.alerts > 0 for p, _ in per_drive),
+        "precision": sum(p.true_alerts for p, _ in per_drive) / alerts if alerts else math.nan,
+        "recall": sum(c.detected_events for _, c in per_drive) / conflicts if conflicts else math.nan,
+        "lead_time_s_median": float(np.median(leads)) if len(leads) else math.nan,
+    }
+
+
+def _scores(config: RecordingReplayConfig, rows: list[dict], events: list[dict], system: str) -> SystemScores:
+    """One system's alerts against every drive's events, and against SUMO's SSM conflicts when there are any."""
+    hours = sum(r["duration_s"] for r in rows) / 3600
+    own = _against(config, rows, events, system, "conflicts")
     steps = sum(r["steps"] for r in rows)
-    return SystemScores(
-        alerts=alerts,
-        alerts_per_hour=alerts / hours if hours else math.nan,
+    scores = SystemScores(
+        **own,
+        alerts_per_hour=own["alerts"] / hours if hours else math.nan,
         warned_fraction=sum(sum(r["series"][f"{system}_warning"]) for r in rows) / steps if steps else math.nan,
-        drives_warned=sum(p.alerts > 0 for p, _ in per_drive),
-        precision=sum(p.true_alerts for p, _ in per_drive) / alerts if alerts else math.nan,
-        recall=sum(c.detected_events for _, c in per_drive) / conflicts if conflicts else math.nan,
-        lead_time_s_median=float(np.median(leads)) if len(leads) else math.nan,
     )
+    if events and "ssm" in events[0]:
+        ssm = _against(config, rows, events, system, "ssm")
+        scores.ssm_precision, scores.ssm_recall = ssm["precision"], ssm["recall"]
+        scores.ssm_lead_time_s_median = ssm["lead_time_s_median"]
+    return scores
 
 
 def summarise(config: RecordingReplayConfig, rows: list[dict], planned: Any, status: RunStatus) -> ReplaySummary:
@@ -113,6 +148,8 @@ def summarise(config: RecordingReplayConfig, rows: list[dict], planned: Any, sta
     recording = recording_of(config)
     rows = sorted(rows, key=lambda r: r["ego"])
     events = [events_of(row, config) for row in rows]
+    ssm = ssm_events_of(config, recording)
+    _with_ssm(events, rows, ssm)
     return ReplaySummary(
         **envelope(SCHEMA, NAME, config, rows, status),
         recording=RecordingInfo(
@@ -129,4 +166,7 @@ def summarise(config: RecordingReplayConfig, rows: list[dict], planned: Any, sta
         hours=sum(r["duration_s"] for r in rows) / 3600,
         hard_brakings=sum(len(e["hard_braking"]) for e in events),
         conflicts=sum(len(e["conflicts"]) for e in events),
+        ssm=None
+        if ssm is None
+        else SsmReference(str(config.ssm_path()), sum(len(e["ssm"]) for e in events), DRAC_CONFLICT_MPS2),
     )

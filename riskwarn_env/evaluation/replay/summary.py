@@ -5,7 +5,7 @@ from __future__ import annotations
 import dataclasses
 from typing import Any
 
-from riskwarn_env.evaluation.records import ProtocolSummary, Record
+from riskwarn_env.evaluation.records import ProtocolSummary, Record, optional
 
 __all__ = [
     "NAME",
@@ -15,6 +15,7 @@ __all__ = [
     "DriverSystem",
     "RecordingInfo",
     "ReplaySummary",
+    "SsmReference",
     "SystemScores",
 ]
 
@@ -88,6 +89,10 @@ class DriverRecord(Record):
     """The hard-braking onsets' times [s]."""
     systems: dict[str, DriverSystem]
     """System → its warnings on this drive."""
+    ssm_conflicts: int | None = optional()
+    """SUMO recordings with an SSM log: the ego's conflicts by SUMO's SSM device (TTC, DRAC, PET onsets)."""
+    ssm_conflict_times_s: list[float] | None = optional()
+    """Their times [s]."""
 
 
 @dataclasses.dataclass
@@ -108,6 +113,25 @@ class SystemScores(Record):
     """Conflicts preceded by an alert at least ``min_lead_s`` and at most ``horizon_s`` before."""
     lead_time_s_median: float
     """Median time from the earliest alert within the horizon to a conflict [s]."""
+    ssm_precision: float | None = optional()
+    """With an SSM log: alerts followed by an SSM conflict or a hard braking within ``horizon_s``."""
+    ssm_recall: float | None = optional()
+    """With an SSM log: SSM conflicts preceded by an alert at least ``min_lead_s`` and at most ``horizon_s`` before."""
+    ssm_lead_time_s_median: float | None = optional()
+    """With an SSM log: median time from the earliest alert within the horizon to an SSM conflict [s]."""
+
+
+@dataclasses.dataclass
+class SsmReference(Record):
+    """SUMO's SSM device as an independent reference (SUMO recordings with an SSM log)."""
+
+    path: str
+    """The SSM file."""
+    conflicts: int
+    """Conflict onsets of the replayed egos (TTC below ``ttc_conflict_s``, DRAC above ``drac_mps2``, PET below
+    ``pet_conflict_s``; TTC and DRAC where the ego approaches)."""
+    drac_mps2: float
+    """The DRAC threshold [m/s²]."""
 
 
 @dataclasses.dataclass
@@ -130,7 +154,9 @@ class ReplaySummary(ProtocolSummary):
     """Hard-braking onsets over every drive."""
     conflicts: int
     """Conflict onsets over every drive."""
+    ssm: SsmReference | None = optional()
+    """SUMO's SSM device's conflicts (SUMO recordings with an SSM log)."""
 
 
-RECORDS = (ReplaySummary, RecordingInfo, DriverRecord, DriverSystem, SystemScores)
+RECORDS = (ReplaySummary, RecordingInfo, DriverRecord, DriverSystem, SystemScores, SsmReference)
 """Every record of the replay summary (docs/evaluation.md has a table of each)."""
