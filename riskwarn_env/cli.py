@@ -313,6 +313,7 @@ def _replay(args: argparse.Namespace) -> int:
         "format": args.format,
         "skip_bad_tracks": args.skip_bad_tracks,
         "vtypes": args.vtypes,
+        **({} if args.ssm is None else {"ssm": None if args.ssm == "none" else args.ssm}),
         "egos": egos,
         "replay": {k: v for k, v in flags if v is not None},
         **nested,
@@ -337,6 +338,9 @@ def _add_replay_parser(sub: Any) -> None:
     rp.add_argument("--format", choices=REPLAY_FORMATS, help="the file's format (default: read from the file)")
     rp.add_argument(
         "--vtypes", nargs="+", metavar="FILE", help="SUMO FCD: files of its vTypes (default: those its config names)"
+    )
+    rp.add_argument(
+        "--ssm", metavar="FILE|none", help="SUMO FCD: SUMO's SSM log to score against too (default: the run's own)"
     )
     rp.add_argument("--ego", nargs="+", help="track ids to replay as the ego, or all (default: all)")
     rp.add_argument("--others-path", choices=["heading", "logged"], help="the others' paths (default: heading)")

@@ -58,3 +58,15 @@ def test_bad_ssm_keys_are_refused(run, tmp_path: Path) -> None:
     with pytest.raises(ConfigError, match="ssm is for SUMO FCD recordings"):
         RecordingReplayConfig(recording=str(own), ssm=str(run.ssm_path))
     assert RecordingReplayConfig(recording=str(own)).ssm_path() is None  # auto: not a SUMO recording
+
+
+def test_the_cli_takes_ssm_none_or_a_file(run, tmp_path: Path, capsys) -> None:
+    from riskwarn_env import cli
+
+    base = ["replay", str(run.fcd_path), "--ego", "0", "--backend", "serial", "--no-figures", "--quiet"]
+    assert cli.main([*base, "--ssm", "none", "--out", str(tmp_path / "a")]) == 0
+    assert "ssm" not in json.loads((tmp_path / "a" / "summary.json").read_text())
+    assert cli.main([*base, "--ssm", str(run.ssm_path), "--out", str(tmp_path / "b")]) == 0
+    assert "SSM precision" in capsys.readouterr().out
+    assert cli.main([*base, "--ssm", str(tmp_path / "missing.xml"), "--out", str(tmp_path / "c")]) == 2
+    assert "must be 'auto', None or an existing file" in capsys.readouterr().err
