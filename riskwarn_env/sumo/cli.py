@@ -6,6 +6,7 @@ import argparse
 from typing import Any
 
 from riskwarn_env.sumo.config import SumoConfig
+from riskwarn_env.sumo.cosim import DEFAULT_EQUIPPED, SYSTEMS_UNDER_TEST, cosimulate
 from riskwarn_env.sumo.population import MODELS, parse_param
 from riskwarn_env.sumo.scenarios import SCENARIOS
 from riskwarn_env.sumo.simulation import simulate
@@ -32,6 +33,18 @@ def add_parser(sub: Any) -> None:
     )
     sp.add_argument("--driverstate", action="store_true", help="SUMO's driver state device (krauss, idm)")
     sp.add_argument("--no-ssm", action="store_true", help="do not record SUMO's SSM device")
+    sp.add_argument(
+        "--warn",
+        choices=SYSTEMS_UNDER_TEST,
+        help="co-simulation: this warning system watches the equipped drivers and ends their distractions "
+        "(needs --driverstate; none: the same loop without warnings)",
+    )
+    sp.add_argument(
+        "--equipped",
+        type=int,
+        default=DEFAULT_EQUIPPED,
+        help=f"with --warn: equipped vehicles (default: {DEFAULT_EQUIPPED})",
+    )
     sp.add_argument("--out", help="output directory (default: out/sumo-SCENARIO); refused if it holds another run")
     sp.set_defaults(func=run)
 
@@ -53,7 +66,10 @@ def run(args: argparse.Namespace) -> int:
         ssm=not args.no_ssm,
     )
     out = args.out if args.out is not None else f"out/sumo-{args.scenario}"
-    done = simulate(config, out)
+    if args.warn is None:
+        done = simulate(config, out)
+    else:
+        done = cosimulate(config, out, system=args.warn, equipped=args.equipped)
     summary = done.summary
     if done.reused:
         print(f"{done.out} holds this run already: nothing rerun")
@@ -62,5 +78,13 @@ def run(args: argparse.Namespace) -> int:
         f"{summary['wall_s']:g} s ({summary['real_time_factor']:g}x real time), "
         f"{summary['colliding_vehicles']} colliding vehicles"
     )
+    if "cosim" in summary:
+        counts = summary["cosim"]["counts"]["equipped"]
+        print(
+            f"{args.warn} warning on {args.equipped} equipped drivers: {counts['distractions']} distractions, "
+            f"{counts['distractions_ended_by_warning']} ended by a warning; per 100 vehicle-km "
+            f"{counts['hard_brakes_per_100km']:.1f} hard brakes, {counts['leader_conflicts_per_100km']:.1f} conflicts, "
+            f"{counts['collisions_per_100km']:.1f} collisions (summary.json: every count)"
+        )
     print(f"recording: {done.fcd_path}  (riskwarn replay {done.fcd_path} --out {done.out / 'replay'})")
     return 0

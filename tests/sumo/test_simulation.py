@@ -171,3 +171,14 @@ def test_docs_hold_the_population_tables() -> None:
     from riskwarn_env.sumo.population import population_markdown
 
     assert population_markdown() in Path("docs/sumo.md").read_text(encoding="utf-8")
+
+
+def test_cli_warn_runs_the_co_simulation(tmp_path: Path, capsys) -> None:
+    out = tmp_path / "cosim"
+    args = ["sumo", "following", "--model", "idm", "--driverstate", "--vehicles", "6", "--seconds", "20"]
+    assert cli.main([*args, "--warn", "ttc", "--equipped", "2", "--out", str(out)]) == 0
+    assert "ttc warning on 2 equipped drivers" in capsys.readouterr().out
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["cosim"]["config"]["system"] == "ttc" and len(summary["cosim"]["equipped_vehicles"]) == 2
+    assert cli.main(["sumo", "following", "--warn", "ttc", "--out", str(tmp_path / "x")]) == 2
+    assert "set driverstate=True" in capsys.readouterr().err
