@@ -126,7 +126,7 @@ def _following(rng: np.random.Generator, vehicles: int, seconds: float, vtypes: 
         position[ahead] = np.cumsum(gap_m[ahead]) - gap_m[ahead][0]
     position = position.max() - position + 10.0
     departures = tuple(
-        Departure(f"veh{k}", vtypes[k], "road", 0.0, str(int(lanes[k])), f"{position[k]:.2f}", "desired")
+        Departure(f"veh{k}", vtypes[k], "road", 0.0, str(int(lanes[k])), f"{position[k]:.2f}", "max")
         for k in range(vehicles)
     )
     events = _brakes(rng, seconds, 20.0, 5.0)

@@ -30,7 +30,7 @@ from riskwarn_env.sumo import installation
 from riskwarn_env.sumo.config import SumoConfig
 from riskwarn_env.sumo.network import build_network
 from riskwarn_env.sumo.population import Driver, draw_population
-from riskwarn_env.sumo.scenarios import Event, Plan, plan_scenario
+from riskwarn_env.sumo.scenarios import Departure, Event, Plan, plan_scenario
 from riskwarn_env.validation import ConfigError
 
 __all__ = ["FILES", "SSM_OPTIONS", "StepHook", "SumoRun", "simulate", "sumo_options"]
@@ -106,9 +106,22 @@ def _sumocfg(options: dict[str, str]) -> str:
     return f"<configuration>\n{lines}\n</configuration>\n"
 
 
+def _insertion_order(departure: Departure) -> tuple[float, float]:
+    """The order of the vehicles in the routes file: by time, then front to back.
+
+    SUMO inserts in file order, and a vehicle put down ahead of one already on the road may find no safe gap,
+    which holds back every vehicle after it (``departPos`` ``base`` counts as 0).
+    """
+    try:
+        position_m = float(departure.position)
+    except ValueError:
+        position_m = 0.0
+    return departure.depart_s, -position_m
+
+
 def _routes_xml(plan: Plan, drivers: list[Driver]) -> str:
     vtypes = "\n".join(f"    {d.xml()}" for d in drivers)
-    vehicles = "\n".join(f"    {d.xml()}" for d in sorted(plan.departures, key=lambda d: d.depart_s))
+    vehicles = "\n".join(f"    {d.xml()}" for d in sorted(plan.departures, key=_insertion_order))
     return f"<routes>\n{vtypes}\n{plan.routes_xml()}\n{vehicles}\n</routes>\n"
 
 

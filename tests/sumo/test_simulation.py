@@ -182,3 +182,10 @@ def test_cli_warn_runs_the_co_simulation(tmp_path: Path, capsys) -> None:
     assert summary["cosim"]["config"]["system"] == "ttc" and len(summary["cosim"]["equipped_vehicles"]) == 2
     assert cli.main(["sumo", "following", "--warn", "ttc", "--out", str(tmp_path / "x")]) == 2
     assert "set driverstate=True" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("scenario", ["following", "stop-and-go"])
+def test_every_vehicle_is_on_the_road_at_the_start(scenario: str, tmp_path: Path) -> None:
+    run = simulate({"scenario": scenario, "model": "krauss", "vehicles": 30, "seconds": 2.0}, tmp_path / "r")
+    first = re.search(r'<timestep time="0.00">(.*?)</timestep>', run.fcd_path.read_text(), re.S).group(1)
+    assert first.count("<vehicle ") == 30
