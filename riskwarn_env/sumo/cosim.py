@@ -542,17 +542,24 @@ class CosimHook:
                 self._onsets(f"ssm_{event.measure.lower()}_conflict", event.time_s, np.array([self.number[ego]]))
 
     def _episodes(self) -> list[dict[str, Any]]:
-        """Every distraction episode that began while its vehicle was in the network."""
-        rows = []
+        """Every distraction episode its driver had in the network (one drawn before it entered included).
+
+        ``start_s`` is the drawn start or the entry, ``end_s`` the end (a warning's, the drawn one, or the exit).
+        """
+        rows, dt = [], self.config.step_s
         for k, slot in zip(*np.nonzero(np.isfinite(self.starts)), strict=True):
-            start = float(self.starts[k, slot])
-            if math.isnan(self.first_s[k]) or not self.first_s[k] - 1e-9 <= start <= self.last_s[k] + 1e-9:
-                continue
+            start, end = float(self.starts[k, slot]), float(self.ends[k, slot])
+            if math.isnan(self.first_s[k]):
+                continue  # the vehicle never drove
+            first_step_s = max(math.ceil((start - 1e-9) / dt) * dt, float(self.first_s[k]))
+            if first_step_s > self.last_s[k] + 1e-9 or first_step_s + 1e-9 >= end:
+                continue  # no SUMO step of it while the vehicle drove
             rows.append(
                 {
-                    "vehicle": self.names[k], "equipped": int(self.is_equipped[k]), "start_s": round(start, 6),
+                    "vehicle": self.names[k], "equipped": int(self.is_equipped[k]),
+                    "start_s": round(max(start, float(self.first_s[k])), 6),
                     "planned_end_s": round(float(self.planned_ends[k, slot]), 6),
-                    "end_s": round(float(min(self.ends[k, slot], self.last_s[k] + self.config.step_s)), 6),
+                    "end_s": round(min(end, float(self.last_s[k]) + dt), 6),
                     "ended_by_warning": int(self.by_warning[k, slot]),
                 }
             )  # fmt: skip

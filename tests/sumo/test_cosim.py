@@ -4,11 +4,12 @@ import csv
 import itertools
 import json
 
+import numpy as np
 import pytest
 
 from riskwarn_env.sumo import simulate
 from riskwarn_env.sumo.config import SumoConfig
-from riskwarn_env.sumo.cosim import CosimConfig, cosimulate, distraction_schedule, equipped_vehicles
+from riskwarn_env.sumo.cosim import CosimConfig, CosimHook, cosimulate, distraction_schedule, equipped_vehicles
 from riskwarn_env.validation import ConfigError
 
 pytest.importorskip("libsumo")
@@ -64,6 +65,27 @@ def test_a_warning_onset_ends_the_distraction_after_the_reaction_time(run):
         assert after and all(float(r["awareness"]) == 1.0 and r["distracted"] == "0" for r in after)  # read back
     counts = run.summary["cosim"]["counts"]["equipped"]
     assert counts["distractions_ended_by_warning"] == len(ended) and counts["personalized_warnings"] > 0
+
+
+def test_the_episode_log_is_every_distraction_sumo_drove_with(run):
+    episodes = _rows(run.out / "distraction.csv")
+    for row in _rows(run.out / "warnings.csv"):  # the awareness SUMO reports, against the log
+        t = float(row["time_s"])
+        inside = [
+            e for e in episodes if e["vehicle"] == row["vehicle"] and float(e["start_s"]) <= t < float(e["end_s"])
+        ]
+        assert (float(row["awareness"]) == pytest.approx(0.1)) == bool(inside) == (row["distracted"] == "1"), row
+
+
+def test_the_episode_log_keeps_a_distraction_that_began_before_the_vehicle_entered():
+    hook = CosimHook(SumoConfig(**CONFIG), CosimConfig(equipped=2))
+    hook.starts[:] = hook.ends[:] = np.inf
+    hook.starts[0, :3], hook.ends[0, :3] = [5.0, 10.03, 35.0], [9.0, 10.07, 40.0]  # before entry, between steps, after
+    hook.planned_ends[:] = hook.ends
+    hook.first_s[0], hook.last_s[0] = 7.0, 30.0
+    hook.starts[1, 0], hook.ends[1, 0] = 1.0, 2.0  # vehicle 1 never drove
+    (episode,) = hook._episodes()
+    assert (episode["vehicle"], episode["start_s"], episode["end_s"]) == ("veh0", 7.0, 9.0)
 
 
 def test_the_counts_are_the_onsets_and_include_sumos_ssm_conflicts(run):
