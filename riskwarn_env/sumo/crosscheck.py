@@ -10,9 +10,9 @@ are defined, SSM's TTC of a following pair with the project's TTC of the same eg
   replay scene of the ego (:func:`riskwarn_env.recordings.drive` over the FCD recording, one decision step per
   FCD frame) with the others restricted to the foe: the TTC warning's own computation, to that one vehicle;
 - **agreement**: ``|Δ| <= max(tolerance_s, tolerance_rel · TTC_SSM)`` (0.1 s, 10 %: FCD and SSM write two
-  decimals; the TTC recomputed from FCD's rounded gap and speeds differs from SSM's by up to 0.03 s on a
-  straight road, 0.19 s at the ring's small closing speeds), on the pairs where at least one of the two is
-  below the cap (beyond it both are "no conflict");
+  decimals; SSM's TTC recomputed from FCD's rounded ``leaderGap`` and speeds differs from SSM's by up to
+  0.04 s (0.4 %) on the straight road, 0.19 s (2 %) at the ring's closing speeds down to 0.3 m/s), on the
+  pairs where at least one of the two is below the cap (beyond it both mean "no conflict");
 - **causes** of every disagreement, from the scene's own gap and closing speed
   (:func:`riskwarn_env.risk.interactions.interactions`) against FCD's ``leaderGap`` and speeds: :data:`CAUSES`.
 
@@ -349,7 +349,7 @@ def _causes(t: dict[str, np.ndarray], bad: np.ndarray, tol: np.ndarray, cap_s: f
         "path_end": t["path_ends"] & (gap_off | closing_off),
         "ego_lane_change": ~np.isfinite(t["gap_m"]) & t["ego_lane_change"],
         "off_corridor": ~np.isfinite(t["gap_m"]),
-        "crossing_term": (t["ttc_s"] < t["lead_ttc_s"] - tol) & (np.abs(t["lead_ttc_s"] - ssm) <= tol),
+        "crossing_term": (t["ttc_s"] < t["lead_ttc_s"] - 1e-6) & (np.abs(t["lead_ttc_s"] - ssm) <= tol),
         "gap_geometry": gap_off,
         "closing_speed": closing_off,
         "fcd_rounding": np.abs(np.minimum(fcd_ttc, cap_s) - ssm) > tol,
