@@ -21,8 +21,9 @@ class DirectoryLock:
     :class:`ConfigError` naming the holder's pid.
     """
 
-    def __init__(self, directory: str | Path) -> None:
+    def __init__(self, directory: str | Path, command: str = "riskwarn evaluate") -> None:
         self.directory = Path(directory)
+        self.command = command
         self._file: IO[str] | None = self._acquire()
 
     def _acquire(self) -> IO[str]:
@@ -38,7 +39,7 @@ class DirectoryLock:
             holder = lock.read().strip() or "another process"
             lock.close()
             raise ConfigError(
-                f"{str(self.directory)!r} is in use by a running riskwarn evaluate ({holder}); "
+                f"{str(self.directory)!r} is in use by a running {self.command} ({holder}); "
                 "wait for it or choose another --out"
             ) from None
         try:

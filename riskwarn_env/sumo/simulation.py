@@ -25,6 +25,7 @@ from typing import Any
 
 import numpy as np
 
+from riskwarn_env.evaluation.lock import DirectoryLock
 from riskwarn_env.outputs import check_writable_directory, write_csv, write_json, write_text
 from riskwarn_env.sumo import installation
 from riskwarn_env.sumo.config import SumoConfig
@@ -316,13 +317,23 @@ def simulate(
     config = config if isinstance(config, SumoConfig) else SumoConfig.from_dict(config)
     installation.binary("sumo"), installation.libsumo()  # before touching out
     out = check_writable_directory(out)
+    _existing(out, config)  # refuse a foreign or another config's directory before the lock file goes in
+    lock = DirectoryLock(out, "riskwarn sumo")  # one run per directory: two at once would mix their files
+    try:
+        return _simulate(config, out, hook)
+    finally:
+        lock.release()
+
+
+def _simulate(config: SumoConfig, out: Path, hook: StepHook | None) -> SumoRun:
     done = _existing(out, config)
     if done is not None and hook is None:
         return done
     if done is not None:
         raise ConfigError(f"--out {str(out)!r} holds this config's run already; a co-simulation needs an empty --out")
+    for stale in out.glob(".staging-*"):  # a killed run's (the lock says no other run is writing here)
+        shutil.rmtree(stale, ignore_errors=True)
     staging = out / f".staging-{os.getpid()}"
-    shutil.rmtree(staging, ignore_errors=True)
     staging.mkdir()
     try:
         plan, _ = _write_inputs(config, staging)

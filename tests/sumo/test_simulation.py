@@ -136,7 +136,7 @@ def test_an_interrupted_run_leaves_out_as_it_was(tmp_path: Path) -> None:
     out = tmp_path / "run"
     with pytest.raises(KeyboardInterrupt):
         simulate({"scenario": "following", **SMALL}, out, hook=interrupt)
-    assert list(out.iterdir()) == []
+    assert [p.name for p in out.iterdir()] == [".lock"]  # the run's lock file, and nothing else
     assert simulate({"scenario": "following", **SMALL}, out).summary["steps"] == 300  # libsumo was closed
 
 
@@ -189,3 +189,18 @@ def test_every_vehicle_is_on_the_road_at_the_start(scenario: str, tmp_path: Path
     run = simulate({"scenario": scenario, "model": "krauss", "vehicles": 30, "seconds": 2.0}, tmp_path / "r")
     first = re.search(r'<timestep time="0.00">(.*?)</timestep>', run.fcd_path.read_text(), re.S).group(1)
     assert first.count("<vehicle ") == 30
+
+
+def test_one_run_per_directory(tmp_path: Path) -> None:
+    from riskwarn_env.evaluation.lock import DirectoryLock
+
+    out = tmp_path / "run"
+    held = DirectoryLock(out, "riskwarn sumo")
+    try:
+        with pytest.raises(ConfigError, match=r"is in use by a running riskwarn sumo \(pid \d+\)"):
+            simulate({"scenario": "following", **SMALL}, out)
+    finally:
+        held.release()
+    (out / ".staging-999999").mkdir()  # a killed run's leftovers go once the lock is ours
+    simulate({"scenario": "following", **SMALL}, out)
+    assert not list(out.glob(".staging-*"))
