@@ -384,7 +384,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f"riskwarn: error: {err}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
-        print("riskwarn: interrupted; finished episodes are kept: rerun the same command to resume", file=sys.stderr)
+        print("riskwarn: interrupted; what finished is kept: rerun the same command to resume", file=sys.stderr)
         return 130
 
 

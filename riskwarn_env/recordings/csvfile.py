@@ -53,8 +53,12 @@ def check_text_file(path: Path) -> bytes:
             head = f.read(SNIFF_BYTES)
     except OSError as err:
         raise file_error(path, f"cannot read the file: {err.strerror or err}") from None
+    xml = path.suffix.lower() == ".xml" or ".xml." in path.name.lower()
     if not head.strip():
-        raise file_error(path, "the file is empty; expected a CSV file with a header line and data rows")
+        want = "SUMO's FCD XML (<fcd-export>)" if xml else "a CSV file with a header line and data rows"
+        raise file_error(path, f"the file is empty; expected {want}")
+    if head.startswith(b"\x1f\x8b"):
+        raise file_error(path, "the file is gzip-compressed; gunzip it first (the readers take plain text)")
     if b"\x00" in head:
         raise file_error(path, f"the file is binary (a NUL byte at byte {head.index(0)}); expected a CSV text file")
     try:

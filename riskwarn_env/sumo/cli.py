@@ -10,6 +10,7 @@ from riskwarn_env.sumo.cosim import DEFAULT_EQUIPPED, SYSTEMS_UNDER_TEST, cosimu
 from riskwarn_env.sumo.population import MODELS, parse_param
 from riskwarn_env.sumo.scenarios import SCENARIOS
 from riskwarn_env.sumo.simulation import simulate
+from riskwarn_env.validation import ConfigError
 
 __all__ = ["add_parser"]
 
@@ -49,11 +50,31 @@ def add_parser(sub: Any) -> None:
     sp.set_defaults(func=run)
 
 
+def _params(args: argparse.Namespace) -> dict[str, Any]:
+    """``--param`` and ``--sigma`` as the population overrides; a parameter given twice is refused."""
+    pairs = [parse_param(text) for text in args.param]
+    if args.sigma is not None:
+        pairs.append(("sigma", args.sigma))
+    names = [name for name, _ in pairs]
+    twice = sorted({name for name in names if names.count(name) > 1})
+    if twice:
+        raise ConfigError(f"population parameter(s) {twice} given twice (--param, --sigma): give each once")
+    return dict(pairs)
+
+
+def _report_missing(summary: dict[str, Any], vehicles: int) -> None:
+    if summary["vehicles_departed"] < vehicles:
+        print(
+            f"note: only {summary['vehicles_departed']} of {vehicles} vehicles entered the network (SUMO found no "
+            "room for the others in time: see sumo.log)"
+        )
+
+
 def run(args: argparse.Namespace) -> int:
     """Build the config from the flags, run it, print where the recording is."""
-    params = dict(parse_param(text) for text in args.param)
-    if args.sigma is not None:
-        params["sigma"] = args.sigma
+    params = _params(args)
+    if args.warn is None and args.equipped != DEFAULT_EQUIPPED:
+        raise ConfigError("--equipped is for the co-simulation: give --warn SYSTEM too")
     config = SumoConfig(
         scenario=args.scenario,
         model=args.model,
@@ -73,6 +94,7 @@ def run(args: argparse.Namespace) -> int:
     summary = done.summary
     if done.reused:
         print(f"{done.out} holds this run already: nothing rerun")
+    _report_missing(summary, config.vehicles)
     print(
         f"{summary['scenario']}: {summary['vehicles_departed']} vehicles, {config.seconds:g} s simulated in "
         f"{summary['wall_s']:g} s ({summary['real_time_factor']:g}x real time), "

@@ -50,6 +50,7 @@ class SumoConfig(Config):
         set_(self, "seconds", check_range("seconds", self.seconds, 1.0, 86400.0))
         set_(self, "seed", check_int("seed", self.seed, 0, 2**31 - 1))
         set_(self, "step_s", check_range("step_s", self.step_s, 0.01, 1.0))
+        self._check_clock()
         set_(self, "driverstate", check_bool("driverstate", self.driverstate))
         set_(self, "ssm", check_bool("ssm", self.ssm))
         if self.driverstate and self.model not in DRIVERSTATE_MODELS:
@@ -62,6 +63,16 @@ class SumoConfig(Config):
         table = parameters(self.model, self.driverstate, self.params)  # checks names and ranges
         checked = {name: next(part[name] for part in table.values() if name in part) for name in self.params}
         set_(self, "params", {k: list(v) if isinstance(v, tuple) else v for k, v in sorted(checked.items())})
+
+    def _check_clock(self) -> None:
+        """SUMO counts whole milliseconds: the step must be a number of them, and the run a number of steps (≥ 2)."""
+        step_ms, steps = self.step_s * 1000.0, self.seconds / self.step_s
+        if abs(step_ms - round(step_ms)) > 1e-6:
+            raise ConfigError(f"step_s={self.step_s!r} must be a whole number of milliseconds (SUMO's clock)")
+        if abs(steps - round(steps)) > 1e-6 or round(steps) < 2:
+            raise ConfigError(
+                f"seconds={self.seconds!r} must be a whole number (at least 2) of steps of step_s={self.step_s!r}"
+            )
 
     @property
     def fingerprint(self) -> str:

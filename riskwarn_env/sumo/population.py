@@ -146,6 +146,9 @@ def parse_param(text: str) -> tuple[str, Value]:
 
 def _check_value(name: str, value: Any) -> Value:
     lo, hi = LIMITS[name]
+    if name in _INTEGRAL:
+        if isinstance(value, (list, tuple)) or not float(check_range(name, value, lo, hi)).is_integer():
+            raise ConfigError(f"{name}={value!r} must be one whole number in [{lo:g}, {hi:g}] (SUMO reads an integer)")
     if isinstance(value, (list, tuple)):
         if len(value) != 2:
             raise ConfigError(f"{name}={list(value)!r} must be a number or a [low, high] range")
@@ -167,7 +170,17 @@ def parameters(model: str, driverstate: bool, overrides: Mapping[str, Any]) -> d
             where = f"model {model!r}" + (" with the driver state device" if driverstate else "")
             raise ConfigError(f"parameter {name!r} is not one of {where}; allowed: {allowed}")
         table[part][name] = _check_value(name, value)
+    _check_decelerations(table["vtype"])
     return table
+
+
+def _check_decelerations(vtype: Mapping[str, Value]) -> None:
+    """A driver's comfortable ``decel`` may not exceed its ``emergencyDecel`` (SUMO warns and may collide)."""
+    decel, emergency = vtype["decel"], vtype["emergencyDecel"]
+    high = decel[1] if isinstance(decel, tuple) else decel
+    low = emergency[0] if isinstance(emergency, tuple) else emergency
+    if high > low:
+        raise ConfigError(f"decel={decel!r} may exceed emergencyDecel={emergency!r}; decel must be <= emergencyDecel")
 
 
 @dataclasses.dataclass(frozen=True)

@@ -123,7 +123,8 @@ def _following(rng: np.random.Generator, vehicles: int, seconds: float, vtypes: 
     position = np.zeros(vehicles)
     for lane in (0, 1):
         ahead = np.flatnonzero(lanes == lane)[::-1]  # the first vehicle of a lane is furthest ahead
-        position[ahead] = np.cumsum(gap_m[ahead]) - gap_m[ahead][0]
+        if ahead.size:
+            position[ahead] = np.cumsum(gap_m[ahead]) - gap_m[ahead][0]
     position = position.max() - position + 10.0
     departures = tuple(
         Departure(f"veh{k}", vtypes[k], "road", 0.0, str(int(lanes[k])), f"{position[k]:.2f}", "max")

@@ -17,6 +17,7 @@ import os
 import platform
 import shutil
 import sys
+import threading
 import time
 from collections.abc import Callable
 from pathlib import Path
@@ -55,6 +56,9 @@ LANE_CHANGE_DURATION_S = 3.0
 """``--lanechange.duration``: lane changes take this long (continuous, not a jump between lanes) [s]."""
 BRAKE_MIN_SPEED_MPS = 2.0
 """A scripted hard brake picks among the vehicles faster than this [m/s]."""
+
+_IN_PROCESS = threading.Lock()
+"""libsumo is one simulation per process (and the run changes the working directory and fds 1/2 while it starts)."""
 
 StepHook = Callable[[ModuleType, float], None]
 """Called with (libsumo, time_s) before every step: the co-simulation's seam. A hook with a ``finish(directory)``
@@ -162,11 +166,13 @@ class _Events:
                 )
         while self.pending and self.pending[0].time_s <= time_s + 1e-9:
             event = self.pending.pop(0)
-            vehicle = (_brake if event.kind == "brake" else _cut_in)(ts, event)
+            applied = (_brake if event.kind == "brake" else _cut_in)(ts, event)
+            vehicle, duration_s = applied if applied is not None else (None, event.duration_s)
             if vehicle is not None:
                 what = "speed" if event.kind == "brake" else "lane"
-                self.restores.append((time_s + event.duration_s + 2.0, vehicle, what))
-            self.log.append({"time_s": round(time_s, 6), "kind": event.kind, "vehicle": vehicle, **_detail(event)})
+                self.restores.append((time_s + duration_s + 2.0, vehicle, what))
+            detail = _detail(dataclasses.replace(event, duration_s=duration_s))
+            self.log.append({"time_s": round(time_s, 6), "kind": event.kind, "vehicle": vehicle, **detail})
 
 
 def _detail(event: Event) -> dict[str, float]:
@@ -175,17 +181,19 @@ def _detail(event: Event) -> dict[str, float]:
     return {"duration_s": event.duration_s}
 
 
-def _brake(ts: ModuleType, event: Event) -> str | None:
+def _brake(ts: ModuleType, event: Event) -> tuple[str, float] | None:
     candidates = sorted(v for v in ts.vehicle.getIDList() if ts.vehicle.getSpeed(v) > BRAKE_MIN_SPEED_MPS)
     if not candidates:
         return None
     vehicle = candidates[int(event.pick * len(candidates))]
+    # SUMO ramps the speed to max(0, v + a·d) over d: a drop larger than the speed would brake more gently
+    duration_s = min(event.duration_s, ts.vehicle.getSpeed(vehicle) / -event.value)
     ts.vehicle.setSpeedMode(vehicle, SPEED_MODE_HARD_BRAKE)
-    ts.vehicle.setAcceleration(vehicle, event.value, event.duration_s)
-    return vehicle
+    ts.vehicle.setAcceleration(vehicle, event.value, duration_s)
+    return vehicle, duration_s
 
 
-def _cut_in(ts: ModuleType, event: Event) -> str | None:
+def _cut_in(ts: ModuleType, event: Event) -> tuple[str, float] | None:
     lo, hi = CUT_IN_GAP_M
     candidates = []
     for vehicle in sorted(ts.vehicle.getIDList()):
@@ -199,7 +207,7 @@ def _cut_in(ts: ModuleType, event: Event) -> str | None:
     vehicle, lane = candidates[int(event.pick * len(candidates))]
     ts.vehicle.setLaneChangeMode(vehicle, LANE_CHANGE_MODE_FORCED)
     ts.vehicle.changeLane(vehicle, lane, event.duration_s)
-    return vehicle
+    return vehicle, event.duration_s
 
 
 @contextlib.contextmanager
@@ -280,9 +288,9 @@ def _existing(out: Path, config: SumoConfig) -> SumoRun | None:
         except (OSError, ValueError):
             summary = {}
         if summary.get("fingerprint") == config.fingerprint:
-            return SumoRun(out, config, summary, reused=True)
+            return _reusable(out, config, summary)
         raise ConfigError(
-            f"--out {str(out)!r} holds a SUMO run of another config ({summary.get('config')}); "
+            f"--out {str(out)!r} holds a SUMO run of another config ({_differences(summary, config)}); "
             "choose another --out (nothing there was changed)"
         )
     foreign = sorted(p.name for p in out.iterdir() if not p.name.startswith("."))
@@ -291,6 +299,35 @@ def _existing(out: Path, config: SumoConfig) -> SumoRun | None:
             f"--out {str(out)!r} is not empty and holds no SUMO run ({foreign[:3]}); choose another --out"
         )
     return None
+
+
+def _differences(summary: dict[str, Any], config: SumoConfig) -> str:
+    """Which keys of ``config`` differ from the run in a ``summary.json`` (or why it cannot be read)."""
+    theirs = summary.get("config")
+    if not isinstance(theirs, dict):
+        return "its summary.json cannot be read"
+    ours = config.to_dict()
+    parts = [f"{k}: {theirs.get(k)!r} there, {ours.get(k)!r} here" for k in sorted(ours) if ours[k] != theirs.get(k)]
+    if "cosim" in summary:
+        parts.append("it is a co-simulation")
+    return "; ".join(parts) or "the same keys, another fingerprint"
+
+
+def _reusable(out: Path, config: SumoConfig, summary: dict[str, Any]) -> SumoRun:
+    """This config's finished run, if its files are all there and it was made by this SUMO."""
+    missing = [name for name in FILES if not (out / name).is_file()]
+    if config.ssm and not (out / "ssm.xml").is_file():
+        missing.append("ssm.xml")
+    if missing:
+        raise ConfigError(
+            f"--out {str(out)!r} holds this config's run with files missing ({missing}); choose another --out"
+        )
+    made_by, here = summary.get("versions", {}).get("libsumo"), installation.versions()["libsumo"]
+    if made_by != here:
+        raise ConfigError(
+            f"--out {str(out)!r} holds this config's run made by SUMO {made_by}, not {here}; choose another --out"
+        )
+    return SumoRun(out, config, summary, reused=True)
 
 
 def _versions() -> dict[str, str]:
@@ -315,14 +352,36 @@ def simulate(
         ConfigError: a bad key, an ``out`` that cannot be written or holds another run; SumoMissing: no SUMO.
     """
     config = config if isinstance(config, SumoConfig) else SumoConfig.from_dict(config)
-    installation.binary("sumo"), installation.libsumo()  # before touching out
-    out = check_writable_directory(out)
-    _existing(out, config)  # refuse a foreign or another config's directory before the lock file goes in
-    lock = DirectoryLock(out, "riskwarn sumo")  # one run per directory: two at once would mix their files
+    installation.binary("sumo")  # before touching out
+    ts = installation.libsumo()
+    if not _IN_PROCESS.acquire(blocking=False):
+        raise ConfigError(_BUSY)
     try:
-        return _simulate(config, out, hook)
+        if ts.simulation.isLoaded():
+            raise ConfigError(_BUSY)
+        out = check_writable_directory(out)
+        _check_not_inside_a_run(out)
+        _existing(out, config)  # refuse a foreign or another config's directory before the lock file goes in
+        lock = DirectoryLock(out, "riskwarn sumo")  # one run per directory: two at once would mix their files
+        try:
+            return _simulate(config, out, hook)
+        finally:
+            lock.release()
     finally:
-        lock.release()
+        _IN_PROCESS.release()
+
+
+_BUSY = (
+    "a SUMO simulation is already running in this process (libsumo runs one at a time): wait for it, "
+    "close it (libsumo.close()), or run in another process"
+)
+
+
+def _check_not_inside_a_run(out: Path) -> None:
+    """Refuse an ``out`` inside another SUMO run's directory (its files would be mixed with a second run's)."""
+    for parent in out.resolve().parents:
+        if (parent / "summary.json").is_file() and (parent / "run.sumocfg").is_file():
+            raise ConfigError(f"--out {str(out)!r} is inside the SUMO run {str(parent)!r}; choose another --out")
 
 
 def _simulate(config: SumoConfig, out: Path, hook: StepHook | None) -> SumoRun:
@@ -340,14 +399,36 @@ def _simulate(config: SumoConfig, out: Path, hook: StepHook | None) -> SumoRun:
         counts = _run_sumo(config, staging, plan, hook)
         finish = getattr(hook, "finish", None)
         extra = finish(staging) if callable(finish) else {}
-        for path in sorted(staging.iterdir()):
-            os.replace(path, out / path.name)
+        moved = _publish(staging, out)
         summary = {
             "config": config.to_dict(), "fingerprint": config.fingerprint, "scenario": plan.scenario,
             "speed_limit_mps": plan.network.speed_limit_mps, **counts,
             "versions": _versions(), "machine": {"platform": platform.platform(), "cpus": os.cpu_count()}, **extra,
         }  # fmt: skip
-        write_json(out / "summary.json", summary)
+        try:
+            write_json(out / "summary.json", summary)  # last: it marks the run finished
+        except BaseException:
+            _unpublish(out, moved)
+            raise
     finally:
         shutil.rmtree(staging, ignore_errors=True)
     return SumoRun(out, config, summary)
+
+
+def _publish(staging: Path, out: Path) -> list[str]:
+    """Move the run's files into ``out`` (which held none of ours: :func:`_existing`); all or none."""
+    moved: list[str] = []
+    try:
+        for path in sorted(staging.iterdir()):
+            os.replace(path, out / path.name)
+            moved.append(path.name)
+    except BaseException:
+        _unpublish(out, moved)
+        raise
+    return moved
+
+
+def _unpublish(out: Path, names: list[str]) -> None:
+    """Take back the files a failed or interrupted run had moved into ``out``."""
+    for name in names:
+        (out / name).unlink(missing_ok=True)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 import math
 from typing import Any
 
@@ -23,7 +24,7 @@ from riskwarn_env.evaluation.replay.summary import (
 )
 from riskwarn_env.recordings.events import alert_scores
 from riskwarn_env.recordings.recording import Recording
-from riskwarn_env.sumo.ssm import DRAC_CONFLICT_MPS2, read_ssm, ssm_conflicts
+from riskwarn_env.sumo.ssm import DRAC_CONFLICT_MPS2, SsmLog, read_ssm, ssm_conflicts
 from riskwarn_env.validation import ConfigError
 from riskwarn_env.warning.metrics import SYSTEMS
 
@@ -44,9 +45,49 @@ def egos_of(config: RecordingReplayConfig) -> list[int]:
 
 
 def preflight(config: RecordingReplayConfig) -> None:
-    """Before any output: the recording reads, the egos are its tracks, the step is a whole number of its frames."""
-    config.replay.frames_per_step(recording_of(config).frame_rate_hz)
+    """Before any output: the recording reads, the egos are its tracks, the step is a whole number of its frames.
+
+    And an SSM log belongs to this SUMO recording: it names only its vehicles, within their time on the road.
+    """
+    recording = recording_of(config)
+    config.replay.frames_per_step(recording.frame_rate_hz)
     egos_of(config)
+    path = config.ssm_path()
+    if path is not None:
+        _check_ssm_log(path, config.recording, recording)
+
+
+def _check_ssm_log(path: str, name: str, recording: Recording) -> None:
+    ids = {sumo_id: int(k) for k, sumo_id in recording.metadata.get("sumo_ids", {}).items()}
+    log, slack_s = _ssm_log(path), 2.0 / recording.frame_rate_hz
+    unknown = sorted({n for c in log for n in (c.ego, c.foe)} - set(ids))
+    outside = [
+        c.index
+        for c in log
+        if c.ego in ids
+        and not (
+            recording.track(ids[c.ego]).t_s[0] - slack_s
+            <= c.begin_s
+            <= c.end_s
+            <= recording.track(ids[c.ego]).t_s[-1] + slack_s
+        )
+    ]
+    if unknown or outside:
+        why = (
+            f"vehicles it does not have ({len(unknown)}, e.g. {unknown[:3]})"
+            if unknown
+            else (f"conflicts outside their vehicle's time on the road ({len(outside)}, e.g. conflict {outside[0]})")
+        )
+        raise ConfigError(
+            f"the SSM log {path!r} does not belong to the recording {name!r}: it names {why}; "
+            "give its own log (--ssm FILE) or none (--ssm none)"
+        )
+
+
+@functools.lru_cache(maxsize=2)
+def _ssm_log(path: str) -> SsmLog:
+    """SUMO's SSM log of ``path`` (read once for the preflight and the summary)."""
+    return read_ssm(path)
 
 
 def plan(config: RecordingReplayConfig) -> Plan:
@@ -59,7 +100,7 @@ def ssm_events_of(config: RecordingReplayConfig, recording: Recording) -> dict[i
     path = config.ssm_path()
     if path is None:
         return None
-    events = ssm_conflicts(read_ssm(path), ttc_s=config.ttc_conflict_s, pet_s=config.pet_conflict_s)
+    events = ssm_conflicts(_ssm_log(path), ttc_s=config.ttc_conflict_s, pet_s=config.pet_conflict_s)
     ids = recording.metadata.get("sumo_ids", {})
     return {int(k): np.unique([e.time_s for e in events.get(sumo_id, ())]) for k, sumo_id in ids.items()}
 
