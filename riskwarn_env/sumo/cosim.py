@@ -521,7 +521,7 @@ class CosimHook:
         cost = {
             "planner_wall_s": round(self.planner_s, 3),
             "planned_steps": self.planned,
-            "ms_per_planned_step": round(1000.0 * self.planner_s / max(self.planned, 1), 3),
+            "ms_per_planned_step": round(1000.0 * self.planner_s / self.planned, 3) if self.planned else None,
         }
         return {
             "fingerprint": self.cosim.fingerprint(self.config),
