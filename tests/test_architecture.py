@@ -20,7 +20,7 @@ from riskwarn_env.envs.warning_task import WarningTaskConfig
 from riskwarn_env.evaluation import PaperConfig, PopulationConfig
 from riskwarn_env.recordings import ReplayConfig
 from riskwarn_env.risk import RiskMapsConfig
-from riskwarn_env.sumo import SumoConfig
+from riskwarn_env.sumo import CosimConfig, DistractionConfig, SumoConfig
 from riskwarn_env.validation import Config
 from riskwarn_env.warning import WarningConfig
 
@@ -97,6 +97,8 @@ CONFIGS = [
     Imperfections,
     ReplayConfig,
     SumoConfig,
+    CosimConfig,
+    DistractionConfig,
     *ENV_CONFIG_CLASSES.values(),
 ]
 

@@ -4,6 +4,8 @@
   vehicle from a SUMO car-following model's population, run SUMO in this process (libsumo) with its scripted
   events, and write ``fcd.xml`` (read by :func:`riskwarn_env.recordings.load_recording`), ``ssm.xml`` and a
   ``summary.json``.
+- :func:`cosimulate` (:class:`CosimConfig`, :class:`DistractionConfig`, :class:`CosimHook`): the warning systems
+  in the loop of a SUMO run; a warning ends a distracted driver's distraction through the driver state device.
 - :data:`SCENARIOS`, :data:`MODELS`: what can be run.
 
 Importing this package needs no SUMO; running does (:class:`SumoMissing` says which extra to install).
@@ -11,9 +13,22 @@ Design, parameters and their sources: ``docs/sumo.md``.
 """
 
 from riskwarn_env.sumo.config import SumoConfig
+from riskwarn_env.sumo.cosim import CosimConfig, CosimHook, DistractionConfig, cosimulate
 from riskwarn_env.sumo.installation import SumoMissing
 from riskwarn_env.sumo.population import MODELS, draw_population
 from riskwarn_env.sumo.scenarios import SCENARIOS
 from riskwarn_env.sumo.simulation import SumoRun, simulate
 
-__all__ = ["MODELS", "SCENARIOS", "SumoConfig", "SumoMissing", "SumoRun", "draw_population", "simulate"]
+__all__ = [
+    "MODELS",
+    "SCENARIOS",
+    "CosimConfig",
+    "CosimHook",
+    "DistractionConfig",
+    "SumoConfig",
+    "SumoMissing",
+    "SumoRun",
+    "cosimulate",
+    "draw_population",
+    "simulate",
+]
