@@ -17,6 +17,22 @@ def _unit(v: np.ndarray) -> np.ndarray:
     return v / np.linalg.norm(v, axis=-1, keepdims=True)
 
 
+FIRST_PASS_SLACK_M = 1.0
+"""A path that passes a point more than once (a ring, a loop) projects it onto its first pass: the first run
+of segments within this much of the nearest distance [m]. A path that passes once: its nearest segment."""
+
+
+def _first_pass(distance2_m2: np.ndarray) -> np.ndarray:
+    """Per point (row of (P, S) squared distances to the segments): the nearest segment of the path's first pass."""
+    distance_m = np.sqrt(distance2_m2)
+    near = distance_m <= distance_m.min(axis=1, keepdims=True) + FIRST_PASS_SLACK_M
+    index = np.arange(near.shape[1])
+    first = np.argmax(near, axis=1)[:, None]
+    breaks = ~near & (index >= first)
+    end = np.where(breaks.any(axis=1), np.argmax(breaks, axis=1), near.shape[1])[:, None]
+    return np.argmin(np.where((index >= first) & (index < end), distance2_m2, np.inf), axis=1)
+
+
 class PathSet:
     """N polylines, each extended at both ends, padded to one length and laid end to end.
 
@@ -69,7 +85,7 @@ class PathSet:
         rel = points_m[:, None, :] - a  # (P, S, 2)
         t = np.clip(np.einsum("psk,sk->ps", rel, seg) / self._seg_len[row] ** 2, 0.0, 1.0)
         gap = rel - t[..., None] * seg
-        best = np.argmin(np.einsum("psk,psk->ps", gap, gap), axis=1)
+        best = _first_pass(np.einsum("psk,psk->ps", gap, gap))
         cols = np.arange(len(points_m))
         arc = self._cum[row, best] + t[cols, best] * self._seg_len[row, best]
         d = self._directions[row, best]

@@ -43,5 +43,9 @@ def time_to_collision_s(scene: Scene, cap_s: float = 10.0) -> float:
         ego_in, ego_out = inter.ego_occupancy_s(v)
         other_in, other_out = inter.other_occupancy_s(scene.arrays.speed_mps[1:])
         overlap = (ego_in < other_out) & (other_in < ego_out) & (ego_out > 0.0) & (other_out > 0.0)
-        crossing = np.where(overlap & np.isfinite(ego_in), np.maximum(ego_in, 0.0), np.inf)
+        # a vehicle ahead in the ego's corridor is a leader, judged by the closing speed alone: on a curve its
+        # straight heading path crosses the ego's path at its own position, which is no crossing conflict
+        crossing = np.where(
+            overlap & np.isfinite(ego_in) & ~np.isfinite(inter.gap_ahead_m), np.maximum(ego_in, 0.0), np.inf
+        )
     return float(min(np.min(lead), np.min(crossing), cap_s))

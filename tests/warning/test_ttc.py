@@ -49,3 +49,21 @@ def test_no_others_gives_the_cap():
 def test_a_collision_now_is_ttc_zero(other, overlapping):
     scene = Scene(ego=Vehicle((0.0, 0.0), 0.0, 20.0), desired_speed_mps=20.0, others=(other,))
     assert (time_to_collision_s(scene) == 0.0) is overlapping
+
+
+def _arc(radius_m: float, start_rad: float, stop_rad: float, points: int = 60) -> np.ndarray:
+    angles = np.linspace(start_rad, stop_rad, points)
+    return np.stack([radius_m * np.cos(angles), radius_m * np.sin(angles)], axis=1)
+
+
+def test_a_looping_path_projects_onto_its_first_pass():
+    """A ring path passes every point once per lap: a vehicle 8 m ahead is 8 m ahead, not a lap later."""
+    from riskwarn_env.risk.paths import PathSet
+
+    radius_m = 50.0
+    first, second = _arc(radius_m, 0.0, 2 * np.pi, 200), _arc(radius_m + 0.04, 2 * np.pi, 4 * np.pi, 200)[1:]
+    paths = PathSet([np.concatenate([first, second])])  # the second lap drifted 4 cm outwards
+    at = (radius_m + 0.05) * np.array([np.cos(8.0 / radius_m), np.sin(8.0 / radius_m)])
+    point = at[None, :]  # nearer the second lap (1 cm) than the first (5 cm)
+    arc, lateral = paths.project_onto(0, point)
+    assert arc[0] == pytest.approx(8.0, abs=0.05) and abs(lateral[0]) < 0.06
