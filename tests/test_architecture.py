@@ -29,6 +29,8 @@ DEFERRED_IMPORTS = {
     "riskwarn_env.cli": "start-up time of the command (measured in its docstring)",
     "riskwarn_env.evaluation.backends": "ray is an optional extra",
     "riskwarn_env.evaluation.saved_policy": "stable-baselines3 (trained policies) is an optional extra",
+    "riskwarn_env.sumo.cli": "start-up time of the riskwarn command (the co-simulation imports the evaluation)",
+    "riskwarn_env.sumo.simulation": "start-up time of the riskwarn command (the evaluation package, for its lock)",
 }
 
 

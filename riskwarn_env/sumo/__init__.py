@@ -12,8 +12,9 @@ Importing this package needs no SUMO; running does (:class:`SumoMissing` says wh
 Design, parameters and their sources: ``docs/sumo.md``.
 """
 
+import importlib
+
 from riskwarn_env.sumo.config import SumoConfig
-from riskwarn_env.sumo.cosim import CosimConfig, CosimHook, DistractionConfig, cosimulate
 from riskwarn_env.sumo.installation import SumoMissing
 from riskwarn_env.sumo.population import MODELS, draw_population
 from riskwarn_env.sumo.scenarios import SCENARIOS
@@ -32,3 +33,15 @@ __all__ = [
     "draw_population",
     "simulate",
 ]
+
+_COSIM = ("CosimConfig", "CosimHook", "DistractionConfig", "cosimulate")
+
+
+def __getattr__(name: str) -> object:
+    """The co-simulation's names, imported on first access.
+
+    It runs the warning systems, whose imports ``riskwarn --help`` and the SSM reader need not pay.
+    """
+    if name in _COSIM:
+        return getattr(importlib.import_module("riskwarn_env.sumo.cosim"), name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

@@ -6,13 +6,17 @@ import argparse
 from typing import Any
 
 from riskwarn_env.sumo.config import SumoConfig
-from riskwarn_env.sumo.cosim import DEFAULT_EQUIPPED, SYSTEMS_UNDER_TEST, cosimulate
 from riskwarn_env.sumo.population import MODELS, parse_param
 from riskwarn_env.sumo.scenarios import SCENARIOS
 from riskwarn_env.sumo.simulation import simulate
 from riskwarn_env.validation import ConfigError
 
 __all__ = ["add_parser"]
+
+SYSTEMS_UNDER_TEST = ("none", "personalized", "baseline", "ttc")
+"""``riskwarn_env.sumo.cosim.SYSTEMS_UNDER_TEST`` (tested equal; the co-simulation is imported when it runs)."""
+DEFAULT_EQUIPPED = 10
+"""``riskwarn_env.sumo.cosim.DEFAULT_EQUIPPED`` (tested equal)."""
 
 
 def add_parser(sub: Any) -> None:
@@ -90,6 +94,8 @@ def run(args: argparse.Namespace) -> int:
     if args.warn is None:
         done = simulate(config, out)
     else:
+        from riskwarn_env.sumo.cosim import cosimulate  # the warning systems: only when they run
+
         done = cosimulate(config, out, system=args.warn, equipped=args.equipped)
     summary = done.summary
     if done.reused:

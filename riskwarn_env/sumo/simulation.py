@@ -26,7 +26,6 @@ from typing import Any
 
 import numpy as np
 
-from riskwarn_env.evaluation.lock import DirectoryLock
 from riskwarn_env.outputs import check_writable_directory, write_csv, write_json, write_text
 from riskwarn_env.sumo import installation
 from riskwarn_env.sumo.config import SumoConfig
@@ -362,6 +361,8 @@ def simulate(
         out = check_writable_directory(out)
         _check_not_inside_a_run(out)
         _existing(out, config)  # refuse a foreign or another config's directory before the lock file goes in
+        from riskwarn_env.evaluation.lock import DirectoryLock  # the evaluation package: not at riskwarn's start-up
+
         lock = DirectoryLock(out, "riskwarn sumo")  # one run per directory: two at once would mix their files
         try:
             return _simulate(config, out, hook)

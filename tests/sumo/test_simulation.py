@@ -204,3 +204,11 @@ def test_one_run_per_directory(tmp_path: Path) -> None:
     (out / ".staging-999999").mkdir()  # a killed run's leftovers go once the lock is ours
     simulate({"scenario": "following", **SMALL}, out)
     assert not list(out.glob(".staging-*"))
+
+
+def test_the_cli_knows_the_co_simulations_choices_without_importing_it() -> None:
+    from riskwarn_env.sumo import cli as sumo_cli
+    from riskwarn_env.sumo import cosim
+
+    assert sumo_cli.SYSTEMS_UNDER_TEST == cosim.SYSTEMS_UNDER_TEST
+    assert sumo_cli.DEFAULT_EQUIPPED == cosim.DEFAULT_EQUIPPED
