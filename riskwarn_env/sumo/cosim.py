@@ -637,5 +637,5 @@ def cosimulate(
         except (OSError, ValueError):
             summary = {}
         if summary.get("fingerprint") == cosim.fingerprint(config):
-            return SumoRun(Path(out), config, summary)
+            return SumoRun(Path(out), config, summary, reused=True)
     return simulate(config, out, hook=hook)

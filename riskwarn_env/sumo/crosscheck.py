@@ -26,6 +26,7 @@ import argparse
 import dataclasses
 import math
 import os
+import sys
 import xml.etree.ElementTree as ET
 from collections.abc import Mapping, Sequence
 from pathlib import Path
@@ -33,7 +34,7 @@ from typing import Any
 
 import numpy as np
 
-from riskwarn_env.outputs import write_csv
+from riskwarn_env.outputs import check_writable_directory, write_csv
 from riskwarn_env.recordings import Recording, ReplayConfig, drive, load_recording
 from riskwarn_env.risk.interactions import interactions
 from riskwarn_env.risk.scene import Scene
@@ -459,21 +460,38 @@ def _arguments(argv: Sequence[str] | None) -> argparse.Namespace:
     )
     parser.add_argument("run", help="a SUMO run directory (fcd.xml, ssm.xml); made first with --scenario")
     parser.add_argument("--scenario", help="run this scenario into RUN first (riskwarn_env.sumo.simulate)")
-    parser.add_argument("--model", default="eidm")
-    parser.add_argument("--vehicles", type=int, default=40)
-    parser.add_argument("--seconds", type=float, default=300.0)
-    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--model", help="with --scenario (default: eidm)")
+    parser.add_argument("--vehicles", type=int, help="with --scenario (default: 40)")
+    parser.add_argument("--seconds", type=float, help="with --scenario (default: 300)")
+    parser.add_argument("--seed", type=int, help="with --scenario (default: 0)")
     parser.add_argument("--pairs", help="also write every pair to this CSV file")
     return parser.parse_args(argv)
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """``python -m riskwarn_env.sumo.crosscheck RUN [--scenario S --model M ...]``: print the report."""
+    """``python -m riskwarn_env.sumo.crosscheck RUN [--scenario S --model M ...]``: print the report.
+
+    Bad input is one line (``error: ...``) and exit 2; ``--pairs`` is checked before any work.
+    """
     args = _arguments(argv)
+    try:
+        return _main(args)
+    except ConfigError as err:
+        print(f"error: {err}", file=sys.stderr)
+        return 2
+
+
+def _main(args: argparse.Namespace) -> int:
     run = Path(args.run)
+    run_keys = [k for k in ("model", "vehicles", "seconds", "seed") if getattr(args, k) is not None]
+    if run_keys and not args.scenario:
+        raise ConfigError(f"--{', --'.join(run_keys)} only make a run with --scenario; RUN is read as it is")
+    if args.pairs:
+        check_writable_directory(Path(args.pairs).parent or Path("."), "--pairs")
     if args.scenario:
-        keys = {"scenario": args.scenario, "model": args.model, "vehicles": args.vehicles}
-        simulate({**keys, "seconds": args.seconds, "seed": args.seed}, run)
+        defaults = {"model": "eidm", "vehicles": 40, "seconds": 300.0, "seed": 0}
+        keys = {k: getattr(args, k) if getattr(args, k) is not None else v for k, v in defaults.items()}
+        simulate({"scenario": args.scenario, **keys}, run)
     check = ttc_crosscheck(run / "fcd.xml", run / "ssm.xml")
     if args.pairs:
         check.write_pairs(args.pairs)

@@ -131,3 +131,14 @@ def test_a_gzipped_fcd_and_another_runs_ssm_log_are_named(tmp_path: Path) -> Non
     config = RecordingReplayConfig(recording=str(run.fcd_path), ssm=str(other.ssm_path))
     with pytest.raises(ConfigError, match="does not belong to the recording"):
         preflight(config)
+
+
+def test_the_crosscheck_command_is_one_line_on_bad_input(tmp_path: Path, capsys) -> None:
+    from riskwarn_env.sumo.crosscheck import main
+
+    assert main([str(tmp_path / "nothing")]) == 2
+    assert main([str(tmp_path / "nothing"), "--model", "w99"]) == 2
+    assert main([str(tmp_path / "nothing"), "--pairs", "/proc/no/such/pairs.csv"]) == 2
+    err = capsys.readouterr().err.splitlines()
+    assert len(err) == 3 and all(line.startswith("error: ") for line in err)
+    assert "only make a run with --scenario" in err[1] and "--pairs" in err[2]
