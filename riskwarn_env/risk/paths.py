@@ -24,13 +24,21 @@ of segments within this much of the nearest distance [m]. A path that passes onc
 
 def _first_pass(distance2_m2: np.ndarray) -> np.ndarray:
     """Per point (row of (P, S) squared distances to the segments): the nearest segment of the path's first pass."""
-    distance_m = np.sqrt(distance2_m2)
-    near = distance_m <= distance_m.min(axis=1, keepdims=True) + FIRST_PASS_SLACK_M
-    index = np.arange(near.shape[1])
-    first = np.argmax(near, axis=1)[:, None]
-    breaks = ~near & (index >= first)
-    end = np.where(breaks.any(axis=1), np.argmax(breaks, axis=1), near.shape[1])[:, None]
-    return np.argmin(np.where((index >= first) & (index < end), distance2_m2, np.inf), axis=1)
+    best = np.argmin(distance2_m2, axis=1)
+    rows = np.arange(distance2_m2.shape[0])
+    reach_m2 = (np.sqrt(distance2_m2[rows, best]) + FIRST_PASS_SLACK_M) ** 2
+    near = distance2_m2 <= reach_m2[:, None]
+    first = np.argmax(near, axis=1)
+    gaps = np.cumsum(~near, axis=1)
+    later = np.flatnonzero(gaps[rows, best] > gaps[rows, first])
+    if later.size:  # a gap between the first near segment and the nearest: the nearest is on a later pass
+        index = np.arange(near.shape[1])
+        sub = near[later]
+        breaks = ~sub & (index >= first[later, None])
+        end = np.where(breaks.any(axis=1), np.argmax(breaks, axis=1), near.shape[1])[:, None]
+        run = (index >= first[later, None]) & (index < end)
+        best[later] = np.argmin(np.where(run, distance2_m2[later], np.inf), axis=1)
+    return best
 
 
 class PathSet:
